@@ -1,0 +1,304 @@
+"""The `istallion` command line (SPEC §7)."""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+
+from .config import load_robot_config
+from .errors import IStallionError, SourceError, SourceErrors
+from .mission import load_mission
+from .registry import default_registry
+from .yamlsrc import Where, load_file
+
+EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
+DEFAULT_ROBOT = os.path.join("missions", "robots", "sim.yaml")
+
+
+def _print_errors(exc: IStallionError) -> None:
+    for line in str(exc).splitlines() or [type(exc).__name__]:
+        print(line, file=sys.stderr)
+
+
+# -- validate ------------------------------------------------------------------
+def kind_of(path: str, registry) -> str:
+    doc = load_file(path)
+    if isinstance(doc, dict):
+        if "root" in doc:
+            return "mission"
+        if "modules" in doc:
+            return "robot"
+        for kind in registry.config_kinds.values():
+            if kind.top_key in doc:
+                return kind.name
+        if "parameters" in doc or "items" in doc:
+            return "instructions"
+    raise SourceError(path, 1, 1, "cannot tell what this file is: a mission has 'root', a robot config "
+                                  "'modules'" + "".join(f", a {k.name} '{k.top_key}'"
+                                                        for k in registry.config_kinds.values()))
+
+
+def check_file(path: str, registry) -> list[SourceError]:
+    try:
+        kind = kind_of(path, registry)
+        if kind == "mission":
+            load_mission(path, registry)
+        elif kind == "robot":
+            load_robot_config(path, registry)
+        elif kind == "instructions":
+            from .instructions import load_instructions
+            load_instructions(path)
+        else:
+            return list(registry.config_kinds[kind].check(path))
+    except SourceErrors as exc:
+        return exc.errors
+    except SourceError as exc:
+        return [exc]
+    return []
+
+
+def cmd_validate(args, registry) -> int:
+    bad = 0
+    for path in args.files:
+        errors = check_file(path, registry)
+        for e in errors:
+            print(e, file=sys.stderr)
+        bad += bool(errors)
+        if not errors and not args.quiet:
+            print(f"{path}: ok")
+    return EXIT_BAD_INPUT if bad else EXIT_OK
+
+
+# -- show / plugins ------------------------------------------------------------
+def cmd_show(args, registry) -> int:
+    import py_trees
+
+    mission = load_mission(args.mission, registry)
+    root = mission.build()
+    if args.format == "dot":
+        print(py_trees.display.dot_tree(root).to_string())
+    else:
+        print(py_trees.display.ascii_tree(root, show_status=False))
+    return EXIT_OK
+
+
+def cmd_plugins(args, registry) -> int:
+    info = registry.describe()
+    if args.json:
+        print(json.dumps(info, indent=2, default=str))
+        return EXIT_OK
+    print("Behaviours")
+    for b in info["behaviours"]:
+        req = f"  (needs: {', '.join(b['requires'])})" if b["requires"] else ""
+        print(f"  {b['type']:<22} {b['description']}{req}   [{b['plugin']}]")
+        for p in b["ports"]:
+            print("      " + _port_line(p))
+    print("\nModules")
+    for m in info["modules"]:
+        svc = " (service)" if m["service"] else ""
+        print(f"  {m['role']}: {m['name']}{svc} — {m['description']}   [{m['plugin']}]")
+        for p in m["ports"]:
+            print("      " + _port_line(p))
+    return EXIT_OK
+
+
+def _port_line(p: dict) -> str:
+    default = "required" if p["required"] else f"default {json.dumps(p['default'])}"
+    unit = f" {p['unit']}" if p["unit"] else ""
+    return f"{p['name']}: {p['type']}{unit}, {default} — {p['description']}"
+
+
+# -- sim / run -------------------------------------------------------------------
+def _load_run_inputs(args, registry, need_sim: bool):
+    from .instructions import load_instructions
+
+    robot_path = args.robot or DEFAULT_ROBOT
+    config = load_robot_config(robot_path, registry)
+    extra = {}
+    instructions = load_instructions(args.instructions) if getattr(args, "instructions", None) else None
+    mission = load_mission(args.mission, registry)
+    missing = sorted(r for r in mission.requires if r not in config.modules)
+    if missing:
+        raise SourceErrors([Where(robot_path).error(
+            f"mission '{mission.name}' needs modules this robot config lacks: {', '.join(missing)}")])
+    driver = config.modules["driver"]
+    if need_sim and not driver.cls.SIMULATED and not getattr(args, "fake_sysfs", False):
+        raise SourceErrors([Where(robot_path).error(
+            f"'istallion sim' needs a simulated driver; this config uses '{driver.use}' "
+            f"(add --fake-sysfs for an EV3 config, or use 'istallion run')")])
+    overrides: dict = {}
+    ports = {p.name for p in driver.cls.PORTS}
+    for opt, key in (("seed", "seed"), ("field", "field")):
+        value = getattr(args, opt, None)
+        if value is not None:
+            if key not in ports:
+                raise IStallionError(f"--{opt}: the '{driver.use}' driver has no '{key}' setting")
+            if key == "field":
+                errors = check_file(value, registry)
+                if errors:
+                    raise SourceErrors(errors)
+            overrides.setdefault("driver", {})[key] = value
+    initial = {}
+    if instructions is not None:
+        initial = instructions.blackboard(mission, args.instructions)
+        extra["instructions"] = instructions
+    return mission, config, overrides, initial, extra
+
+
+def _summary(mission_path, mission, result, seed, config) -> dict:
+    s = {
+        "mission": mission.name, "mission_file": mission_path, "robot": config.name, "seed": seed,
+        "status": result.status, "success": result.success, "reason": result.reason,
+        "sim_time_s": result.sim_time_s, "wall_time_s": round(result.wall_time_s, 3),
+        "ticks": result.ticks, "pose_true": result.pose_true, "pose_est": result.pose_est,
+        "shots": result.stats.get("shots", 0), "hits": result.stats.get("hits", 0),
+        "collisions": result.stats.get("collisions", 0),
+    }
+    if result.pose_true and result.pose_est:
+        from .geometry import Pose
+        t, e = Pose(**result.pose_true), Pose(**result.pose_est)
+        s["error"] = {"position_cm": round(t.distance_to(e), 4),
+                      "heading_deg": round(abs(e.heading_error_to(t)), 4)}
+    if result.localization:
+        s["localization"] = result.localization
+    if result.errors:
+        s["errors"] = result.errors
+    if result.overruns:
+        s["overruns"] = result.overruns
+    return s
+
+
+def run_mission(args, registry, simulate: bool) -> int:
+    from .runtime import Runner
+
+    mission, config, overrides, initial, extra = _load_run_inputs(args, registry, need_sim=simulate)
+    seed = getattr(args, "seed", None)
+    if seed is None and "seed" in config.modules["driver"].settings:
+        seed = config.modules["driver"].settings["seed"]
+    out = args.out or os.path.join("out", os.path.splitext(os.path.basename(args.mission))[0])
+    os.makedirs(out, exist_ok=True)
+    runner = Runner(mission, config, trace_path=os.path.join(out, "trace.jsonl"), initial=initial,
+                    overrides=overrides, realtime=not simulate or getattr(args, "realtime", False),
+                    seed=seed, max_time_s=getattr(args, "max_time", None))
+    runner.extra = extra
+    result = runner.run()
+    summary = _summary(args.mission, mission, result, seed, config)
+    with open(os.path.join(out, "summary.json"), "w", encoding="utf-8") as fh:
+        json.dump(summary, fh, indent=2, sort_keys=True)
+        fh.write("\n")
+    outputs = ["summary.json", "trace.jsonl"]
+    try:
+        result.history["title"] = f"{mission.name} · seed {seed} · {result.status}"
+        outputs += [os.path.basename(p) for p in runner.robot.driver.write_outputs(out, result.history)]
+    except Exception as exc:  # a picture must never cost the recorded run
+        print(f"istallion: could not draw the trajectory: {exc}", file=sys.stderr)
+    line = f"{mission.name}: {result.status} ({result.reason}) in {result.sim_time_s:.1f} s"
+    if "error" in summary:
+        line += (f"; final error {summary['error']['position_cm']:.2f} cm, "
+                 f"{summary['error']['heading_deg']:.2f}°")
+    print(line)
+    print(f"wrote {', '.join(os.path.join(out, o) for o in outputs)}")
+    if result.errors:
+        for e in result.errors:
+            print(f"istallion: {e}", file=sys.stderr)
+    return EXIT_OK if result.success else EXIT_FAILED
+
+
+def cmd_sim(args, registry) -> int:
+    return run_mission(args, registry, simulate=True)
+
+
+def cmd_run(args, registry) -> int:
+    return run_mission(args, registry, simulate=False)
+
+
+def cmd_plugin_command(args, registry) -> int:
+    return registry.commands[args.command](args.rest)
+
+
+# -- parser ------------------------------------------------------------------------
+def build_parser(registry) -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="istallion", description="Behaviour-tree mission executive for "
+                                "small differential-drive robots.")
+    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    v = sub.add_parser("validate", help="check mission trees and configs")
+    v.add_argument("files", nargs="+", metavar="FILE")
+    v.add_argument("-q", "--quiet", action="store_true", help="print only problems")
+    v.set_defaults(func=cmd_validate)
+
+    s = sub.add_parser("show", help="render a mission tree")
+    s.add_argument("mission")
+    s.add_argument("--format", choices=("ascii", "dot"), default="ascii")
+    s.set_defaults(func=cmd_show)
+
+    pl = sub.add_parser("plugins", help="list behaviours and module implementations")
+    pl.add_argument("--json", action="store_true")
+    pl.set_defaults(func=cmd_plugins)
+
+    def run_opts(sp, sim: bool):
+        sp.add_argument("mission")
+        sp.add_argument("--robot", help=f"robot config (default {DEFAULT_ROBOT})")
+        sp.add_argument("--out", help="output folder (default out/MISSION)")
+        sp.add_argument("--instructions", help="instructions file (parameters, waypoints)")
+        sp.add_argument("--max-time", type=float, dest="max_time", help="fail after this many seconds")
+        sp.add_argument("--link", help="vehicle-side MAVLink URL; wait for a ground station")
+        if sim:
+            sp.add_argument("--field", help="field file")
+            sp.add_argument("--seed", type=int)
+            sp.add_argument("--realtime", action="store_true", help="pace the clock to wall time")
+            sp.add_argument("--view", action="store_true", help="open a live window")
+            sp.add_argument("--fake-sysfs", action="store_true", dest="fake_sysfs",
+                            help="run an EV3 config through its driver against a simulated sysfs")
+
+    sm = sub.add_parser("sim", help="run a mission in the simulator")
+    run_opts(sm, True)
+    sm.set_defaults(func=cmd_sim)
+    r = sub.add_parser("run", help="run a mission on a robot (wall clock)")
+    run_opts(r, False)
+    r.add_argument("--allow-unsigned-fire", action="store_true",
+                   help="allow the fire command on a link without signing")
+    r.set_defaults(func=cmd_run)
+    for name, run in sorted(registry.commands.items()):
+        c = sub.add_parser(name, help=getattr(run, "help", f"{name} (plugin command)"), add_help=False)
+        c.add_argument("rest", nargs=argparse.REMAINDER)
+        c.set_defaults(func=cmd_plugin_command)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    try:
+        registry = default_registry()
+    except IStallionError as exc:
+        _print_errors(exc)
+        return EXIT_BAD_INPUT
+    for line in registry.broken:
+        print(f"istallion: warning: {line}", file=sys.stderr)
+    parser = build_parser(registry)
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args, registry)
+    except SourceErrors as exc:
+        _print_errors(exc)
+        return EXIT_BAD_INPUT
+    except IStallionError as exc:
+        print(f"istallion: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print("istallion: interrupted", file=sys.stderr)
+        return EXIT_FAILED
+    except BrokenPipeError:
+        return EXIT_OK
+    except Exception as exc:  # never a traceback for the user; say what and where
+        tb = exc.__traceback__
+        while tb is not None and tb.tb_next is not None:
+            tb = tb.tb_next
+        where = f" ({os.path.basename(tb.tb_frame.f_code.co_filename)}:{tb.tb_lineno})" if tb else ""
+        print(f"istallion: internal error: {type(exc).__name__}: {exc}{where}", file=sys.stderr)
+        return 3
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,172 @@
+"""Robot configs: geometry, control rates and one implementation per role.
+
+    robot: ev3-sim
+    geometry: {wheel_diameter_cm: 5.6, wheelbase_cm: 15.0}
+    control: {period_s: 0.02, tick_hz: 25}
+    modules:
+      driver: {use: sim}
+      odometer: {use: midpoint}
+      pathfinder: {use: segmented, axis_order: yx}
+
+Checked like a mission file, every problem at once as FILE:LINE:COL.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field, fields
+
+from .errors import SourceError, SourceErrors
+from .modules import ROLES
+from .ports import Port, check_mapping, did_you_mean
+from .robot import Geometry
+from .yamlsrc import Where, load_file, plain, where_key, where_value
+
+TOP_KEYS = ("robot", "description", "geometry", "control", "modules")
+
+GEOMETRY_PORTS = (
+    Port("wheel_diameter_cm", "float", 5.6, "cm", "drive wheel diameter (EV3 education tyre)", min=1.0, max=30.0),
+    Port("wheelbase_cm", "float", 15.0, "cm", "distance between the wheels' contact points", min=2.0, max=60.0),
+    Port("ultrasonic_offset_cm", "float", 8.0, "cm", "ultrasonic sensor ahead of the axle centre", min=0.0),
+    Port("colour_behind_cm", "float", 5.0, "cm", "colour sensors behind the axle centre", min=0.0),
+    Port("colour_separation_cm", "float", 12.0, "cm", "lateral distance between the two colour sensors",
+         min=0.5),
+    Port("max_motor_dps", "float", 1050.0, "deg/s", "drive motor top speed (EV3 large motor)", min=1.0),
+)
+
+CONTROL_PORTS = (
+    Port("period_s", "float", 0.02, "s", "control cycle: read sensors, services, apply motors",
+         min=0.001, max=1.0),
+    Port("tick_hz", "float", 25.0, "Hz", "behaviour-tree tick rate (a divisor of the control rate)",
+         min=0.1, max=1000.0),
+    Port("max_time_s", "float", 900.0, "s", "a run that has not finished by then fails", min=0.0),
+    Port("trace_every", "int", 1, "cycles", "pose samples in the trace every N control cycles", min=1),
+)
+
+SERVICE_PORT = Port("rate_hz", "float", 0.0, "Hz", "service update rate; 0 = every control cycle",
+                    min=0.0)
+
+
+@dataclass(frozen=True)
+class Control:
+    period_s: float = 0.02
+    tick_hz: float = 25.0
+    max_time_s: float = 900.0
+    trace_every: int = 1
+
+    @property
+    def tick_every(self) -> int:
+        return max(1, round(1.0 / (self.tick_hz * self.period_s)))
+
+
+@dataclass
+class ModuleChoice:
+    role: str
+    use: str
+    cls: type
+    settings: dict
+    rate_hz: float = 0.0
+    where: Where | None = None
+
+
+@dataclass
+class RobotConfig:
+    path: str
+    name: str
+    geometry: Geometry
+    control: Control
+    modules: dict = field(default_factory=dict)  # role -> ModuleChoice
+
+    def with_settings(self, role: str, **overrides) -> "RobotConfig":
+        """A copy with some settings of one module replaced (command-line options)."""
+        choice = self.modules[role]
+        ports = {p.name: p for p in choice.cls.PORTS}
+        settings = dict(choice.settings)
+        for k, v in overrides.items():
+            if k in ports:
+                settings[k] = ports[k].coerce(v)
+        mods = dict(self.modules)
+        mods[role] = ModuleChoice(role, choice.use, choice.cls, settings, choice.rate_hz, choice.where)
+        return RobotConfig(self.path, self.name, self.geometry, self.control, mods)
+
+
+def _block(doc, key, ports, path, errors, what):
+    raw = doc.get(key) if isinstance(doc, dict) else None
+    checked = check_mapping(raw, ports, path, what,
+                            where=where_value(doc, key, path) if raw is not None else Where(path))
+    for k in checked.refs:
+        errors.append(where_value(raw, k, path).error(f"{what}: '{k}' cannot be a reference"))
+    errors.extend(checked.errors)
+    return checked.values
+
+
+def parse_robot_config(doc, path: str, registry) -> RobotConfig:
+    errors: list[SourceError] = []
+    if not isinstance(doc, dict):
+        raise SourceErrors([Where(path).error("a robot config is a mapping with 'modules'")])
+    for key in doc:
+        if key not in TOP_KEYS:
+            errors.append(where_key(doc, key, path).error(
+                f"unknown top-level key '{key}'{did_you_mean(str(key), TOP_KEYS)} (known: {', '.join(TOP_KEYS)})"))
+    geometry = _block(doc, "geometry", GEOMETRY_PORTS, path, errors, "geometry")
+    control = _block(doc, "control", CONTROL_PORTS, path, errors, "control")
+    modules: dict[str, ModuleChoice] = {}
+    raw_mods = doc.get("modules")
+    if not isinstance(raw_mods, dict):
+        w = where_value(doc, "modules", path) if "modules" in doc else Where(path)
+        errors.append(w.error("the config needs 'modules:', a mapping of role: {use: implementation}"))
+        raw_mods = {}
+    for role, body in raw_mods.items():
+        rw = where_key(raw_mods, role, path)
+        if role not in ROLES:
+            errors.append(rw.error(f"unknown role '{role}'{did_you_mean(str(role), ROLES)} "
+                                   f"(roles: {', '.join(ROLES)})"))
+            continue
+        if isinstance(body, str):  # `pathfinder: segmented` is short for {use: segmented}
+            body_map, use = {}, body
+        elif isinstance(body, dict) and isinstance(body.get("use"), str):
+            body_map, use = body, body["use"]
+        else:
+            errors.append(where_value(raw_mods, role, path).error(
+                f"{role}: give the implementation as '{role}: {{use: NAME, ...settings}}'"))
+            continue
+        impls = registry.modules.get(role, {})
+        if use not in impls:
+            uw = where_value(body_map, "use", path) if body_map else where_value(raw_mods, role, path)
+            known = ", ".join(sorted(impls)) or "none installed"
+            errors.append(uw.error(f"{role}: no implementation '{use}'{did_you_mean(use, impls)} (known: {known})"))
+            continue
+        cls = impls[use]
+        ports = tuple(cls.PORTS) + ((SERVICE_PORT,) if cls.SERVICE else ())
+        checked = check_mapping(body_map, ports, path, f"{role} '{use}'",
+                                where=where_value(raw_mods, role, path), ignore=("use",))
+        errors.extend(checked.errors)
+        for k in checked.refs:
+            errors.append(where_value(body_map, k, path).error(f"{role}: '{k}' cannot be a reference"))
+        settings = dict(checked.values)
+        rate = settings.pop("rate_hz", 0.0) if cls.SERVICE else 0.0
+        modules[role] = ModuleChoice(role, use, cls, settings, rate, rw)
+    if "driver" not in modules and not any("driver" in str(e) for e in errors):
+        errors.append(Where(path).error("the config has no 'driver' module (e.g. 'driver: {use: sim}')"))
+    if errors:
+        raise SourceErrors(errors)
+    name = str(doc.get("robot") or path)
+    return RobotConfig(path, name, Geometry(**geometry), Control(**control), modules)
+
+
+def load_robot_config(path: str, registry) -> RobotConfig:
+    try:
+        doc = load_file(path)
+    except SourceError as exc:
+        raise SourceErrors([exc]) from None
+    return parse_robot_config(doc, path, registry)
+
+
+def robot_config_from_dict(data: dict, registry, path: str = "<robot config>") -> RobotConfig:
+    """The same checks for a config written in Python (tests, scripts)."""
+    from .yamlsrc import load_text
+    import json
+
+    return parse_robot_config(load_text(json.dumps(plain(data)), path), path, registry)
+
+
+assert {f.name for f in fields(Geometry)} == {p.name for p in GEOMETRY_PORTS}
+assert {f.name for f in fields(Control)} == {p.name for p in CONTROL_PORTS}

@@ -1,0 +1,88 @@
+"""Field conventions (SPEC §2) as pure functions: poses, headings, tiles.
+
+Heading is in degrees, 0 = +y (north), clockwise positive, kept in [0, 360).
+Straight motion of distance d: x += d*sin(theta), y += d*cos(theta).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+TILE_CM = 30.48
+
+
+def wrap360(deg: float) -> float:
+    """Heading in [0, 360)."""
+    w = math.fmod(deg, 360.0)
+    if w < 0.0:
+        w += 360.0
+    # fmod of a tiny negative number can round to exactly 360.0
+    return 0.0 if w >= 360.0 else w
+
+
+def wrap180(deg: float) -> float:
+    """Angle difference in (-180, 180]."""
+    w = wrap360(deg)
+    return w - 360.0 if w > 180.0 else w
+
+
+def bearing_deg(dx: float, dy: float) -> float:
+    """Heading that points along (dx, dy) in the field frame."""
+    return wrap360(math.degrees(math.atan2(dx, dy)))
+
+
+def advance(x: float, y: float, theta_deg: float, d: float) -> tuple[float, float]:
+    """Point reached after a straight move of d from (x, y) at heading theta."""
+    t = math.radians(theta_deg)
+    return x + d * math.sin(t), y + d * math.cos(t)
+
+
+@dataclass(frozen=True)
+class Pose:
+    x_cm: float = 0.0
+    y_cm: float = 0.0
+    theta_deg: float = 0.0
+
+    def as_dict(self, ndigits: int = 4) -> dict:
+        return {"x_cm": round(self.x_cm, ndigits), "y_cm": round(self.y_cm, ndigits),
+                "theta_deg": round(self.theta_deg, ndigits)}
+
+    def distance_to(self, other: "Pose") -> float:
+        return math.hypot(self.x_cm - other.x_cm, self.y_cm - other.y_cm)
+
+    def heading_error_to(self, other: "Pose") -> float:
+        return wrap180(self.theta_deg - other.theta_deg)
+
+
+def tiles_to_cm(point, tile_cm: float = TILE_CM) -> tuple[float, float]:
+    """A point in tile units ([2, 3]) as centimetres."""
+    return float(point[0]) * tile_cm, float(point[1]) * tile_cm
+
+
+def corner_transform(corner: int, size_tiles: tuple[int, int], tile_cm: float = TILE_CM):
+    """Map a pose in corner-local coordinates to the field frame.
+
+    Corner-local: the corner's walls are the local x=0 and y=0 lines, with the
+    field on the positive side, as if the robot were in corner 0. Corners are
+    0 lower-left, 1 lower-right, 2 upper-right, 3 upper-left; each is the
+    previous one turned 90 degrees counter-clockwise (heading -90).
+    Returns a function Pose -> Pose.
+    """
+    if corner not in (0, 1, 2, 3):
+        raise ValueError(f"corner must be 0..3, got {corner}")
+    w = size_tiles[0] * tile_cm
+    h = size_tiles[1] * tile_cm
+
+    def to_field(p: Pose) -> Pose:
+        x, y = p.x_cm, p.y_cm
+        if corner == 0:
+            fx, fy = x, y
+        elif corner == 1:
+            fx, fy = w - y, x
+        elif corner == 2:
+            fx, fy = w - x, h - y
+        else:
+            fx, fy = y, h - x
+        return Pose(fx, fy, wrap360(p.theta_deg - 90.0 * corner))
+
+    return to_field

@@ -1,0 +1,343 @@
+"""Mission trees in YAML: loading, checking against the declarations, building.
+
+Every problem of a file is collected and reported at once as
+FILE:LINE:COL: message, before anything runs. The format is documented in
+docs/missions.md.
+"""
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from typing import Any
+
+import py_trees
+
+from .errors import SourceError, SourceErrors
+from .nodes import ALL as NODE_KINDS, COMPOSITES, DECORATORS
+from .ports import Port, PortError, Ref, check_mapping, did_you_mean, parse_ref
+from .yamlsrc import Where, load_file, plain, where_item, where_key, where_of, where_value
+
+TOP_KEYS = ("mission", "description", "blackboard", "include", "subtrees", "root")
+NAME_PORT = Port("name", "str", "", description="the node's name in traces and pictures", allow_ref=False)
+SPECIAL = ("subtree", "include")
+
+
+@dataclass
+class NodeSpec:
+    """A checked node, ready to be built (as many times as needed)."""
+
+    type: str
+    kind: str  # leaf, composite, decorator, subtree
+    name: str
+    where: Where
+    params: dict = field(default_factory=dict)
+    refs: dict = field(default_factory=dict)
+    children: list = field(default_factory=list)
+    cls: Any = None
+    node_kind: Any = None
+
+    def count(self) -> int:
+        return 1 + sum(c.count() for c in self.children)
+
+
+@dataclass
+class Mission:
+    path: str
+    name: str
+    description: str
+    blackboard: dict
+    root: NodeSpec
+    requires: set
+
+    def node_count(self) -> int:
+        return self.root.count()
+
+    def build(self) -> py_trees.behaviour.Behaviour:
+        """Fresh py_trees nodes for one run; names made unique for the trace."""
+        seen: dict[str, int] = {}
+
+        def unique(name: str) -> str:
+            n = seen.get(name, 0) + 1
+            seen[name] = n
+            return name if n == 1 else f"{name} #{n}"
+
+        def make(spec: NodeSpec):
+            name = unique(spec.name)
+            if spec.kind == "leaf":
+                return spec.cls(name=name, params=spec.params, refs=spec.refs)
+            if spec.kind == "subtree":
+                # a subtree is a named sequence of one child, so it shows in pictures
+                return py_trees.composites.Sequence(name=name, memory=True,
+                                                    children=[make(spec.children[0])])
+            if spec.kind == "composite":
+                return spec.node_kind.build(name, [make(c) for c in spec.children], **spec.params)
+            return spec.node_kind.build(name, make(spec.children[0]), **spec.params)
+
+        return make(self.root)
+
+
+class _Loader:
+    def __init__(self, registry, extra_keys=()):
+        self.registry = registry
+        self.errors: list[SourceError] = []
+        self.refs: list[tuple[Where, Port, Ref]] = []
+        self.written: set[str] = set(extra_keys)
+        self.requires: set[str] = set()
+
+    # -- files -------------------------------------------------------------
+    def load(self, path: str, stack: tuple = ()) -> dict | None:
+        """Read a file; returns its pieces or None when it cannot be used."""
+        real = os.path.realpath(path)
+        try:
+            doc = load_file(path)
+        except SourceError as exc:
+            self.errors.append(exc)
+            return None
+        if not isinstance(doc, dict):
+            self.errors.append(Where(path).error("a mission file is a mapping with a 'root' node"
+                                                 + ("" if doc is not None else " (the file is empty)")))
+            return None
+        for key in doc:
+            if key not in TOP_KEYS:
+                self.errors.append(where_key(doc, key, path).error(
+                    f"unknown top-level key '{key}'{did_you_mean(str(key), TOP_KEYS)} "
+                    f"(known: {', '.join(TOP_KEYS)})"))
+        pieces = {"path": path, "doc": doc, "blackboard": {}, "subtrees": {}, "stack": stack + (real,)}
+        bb = doc.get("blackboard")
+        if bb is not None:
+            if not isinstance(bb, dict):
+                self.errors.append(where_value(doc, "blackboard", path).error(
+                    "'blackboard' is a mapping of key: initial value"))
+            else:
+                for k, v in bb.items():
+                    if not isinstance(k, str) or not k.isidentifier():
+                        self.errors.append(where_key(bb, k, path).error(
+                            f"blackboard key '{k}' must be a name (letters, digits, _)"))
+                    pieces["blackboard"][str(k)] = plain(v)
+        for key in ("mission", "description"):
+            if key in doc and not isinstance(doc[key], str):
+                self.errors.append(where_value(doc, key, path).error(f"'{key}' must be a string"))
+        # included files first, so this file's own definitions win
+        inc = doc.get("include")
+        if inc is not None:
+            items = inc if isinstance(inc, list) else [inc]
+            for i, item in enumerate(items):
+                w = where_item(inc, i, path) if isinstance(inc, list) else where_value(doc, "include", path)
+                sub = self.include(item, w, pieces["stack"])
+                if sub is None:
+                    continue
+                for k, v in sub["blackboard"].items():
+                    pieces["blackboard"].setdefault(k, v)
+                pieces["subtrees"].update(sub["subtrees"])
+                if sub["root_raw"] is not None:
+                    pieces["subtrees"].setdefault(sub["name"], (sub["root_raw"], sub["path"]))
+        subs = doc.get("subtrees")
+        if subs is not None:
+            if not isinstance(subs, dict):
+                self.errors.append(where_value(doc, "subtrees", path).error(
+                    "'subtrees' is a mapping of name: node"))
+            else:
+                for name, node in subs.items():
+                    pieces["subtrees"][str(name)] = (node, path)
+        pieces["root_raw"] = doc.get("root")
+        pieces["name"] = str(doc.get("mission") or os.path.splitext(os.path.basename(path))[0])
+        return pieces
+
+    def include(self, item, w: Where, stack: tuple) -> dict | None:
+        if not isinstance(item, str):
+            self.errors.append(w.error("include takes a file name"))
+            return None
+        base = os.path.dirname(stack[-1])
+        target = item if os.path.isabs(item) else os.path.join(base, item)
+        real = os.path.realpath(target)
+        if real in stack:
+            chain = " → ".join(os.path.basename(p) for p in stack + (real,))
+            self.errors.append(w.error(f"include cycle: {chain}"))
+            return None
+        if not os.path.exists(target):
+            self.errors.append(w.error(f"included file '{item}' does not exist"))
+            return None
+        return self.load(target, stack)
+
+    # -- nodes ---------------------------------------------------------------
+    def parse_all(self, pieces: dict) -> NodeSpec | None:
+        self.subtree_raw = pieces["subtrees"]
+        self.subtree_specs: dict[str, NodeSpec | None] = {}
+        self.in_progress: list[str] = []
+        self.stack = pieces["stack"]
+        for name in list(self.subtree_raw):
+            self.subtree(name, None)
+        doc, path = pieces["doc"], pieces["path"]
+        if pieces["root_raw"] is None:
+            self.errors.append(Where(path).error("the mission has no 'root' node"))
+            return None
+        return self.node(pieces["root_raw"], where_value(doc, "root", path), path)
+
+    def subtree(self, name: str, w: Where | None) -> NodeSpec | None:
+        if name in self.in_progress:
+            chain = " → ".join(self.in_progress[self.in_progress.index(name):] + [name])
+            self.errors.append((w or Where(self.stack[0])).error(f"subtree cycle: {chain}"))
+            return None
+        if name not in self.subtree_specs:
+            raw, path = self.subtree_raw[name]
+            self.in_progress.append(name)
+            spec = self.node(raw, where_of(raw, path) if hasattr(raw, "lc") else Where(path), path)
+            self.in_progress.pop()
+            self.subtree_specs[name] = spec
+        return self.subtree_specs[name]
+
+    def node(self, raw, w: Where, path: str) -> NodeSpec | None:
+        if isinstance(raw, str):
+            type_, body, tw, body_w = raw, None, w, w
+        elif isinstance(raw, dict) and len(raw) == 1:
+            type_ = next(iter(raw))
+            body = raw[type_]
+            tw, body_w = where_key(raw, type_, path), where_value(raw, type_, path)
+        elif isinstance(raw, dict):
+            keys = ", ".join(map(str, raw)) or "nothing"
+            self.errors.append(w.error(f"a node is a mapping with exactly one key, its type; got {keys}"))
+            return None
+        else:
+            self.errors.append(w.error(f"a node is a type name or a mapping 'type: {{parameters}}', got "
+                                       f"{type(plain(raw)).__name__ if raw is not None else 'nothing'}"))
+            return None
+        if not isinstance(type_, str):
+            self.errors.append(tw.error("a node type must be a name"))
+            return None
+        if type_ == "subtree":
+            return self.subtree_ref(body, body_w, path)
+        if type_ == "include":
+            return self.include_node(body, body_w, path)
+        if type_ in NODE_KINDS:
+            return self.control_node(type_, body, tw, body_w, path)
+        cls = self.registry.behaviours.get(type_)
+        if cls is None:
+            options = list(self.registry.behaviours) + list(NODE_KINDS) + list(SPECIAL)
+            self.errors.append(tw.error(f"unknown node type '{type_}'{did_you_mean(type_, options)}"))
+            return None
+        ports = (NAME_PORT,) + tuple(cls.PORTS)
+        checked = check_mapping(body, ports, path, type_, where=body_w)
+        self.errors.extend(checked.errors)
+        self.collect_refs(body, cls.PORTS, checked.refs, path, body_w)
+        self.requires.update(cls.REQUIRES)
+        self.written.update(cls.WRITES)
+        if type_ == "set" and isinstance(checked.values.get("key"), str):
+            self.written.add(checked.values["key"])
+        name = checked.values.pop("name", "") or type_
+        return NodeSpec(type_, "leaf", name, tw, checked.values, checked.refs, cls=cls)
+
+    def control_node(self, type_, body, tw, body_w, path) -> NodeSpec | None:
+        kind = NODE_KINDS[type_]
+        child_key = "children" if kind.kind == "composite" else "child"
+        ports = (NAME_PORT,) + kind.ports
+        if body is not None and not isinstance(body, dict):
+            self.errors.append(body_w.error(f"{type_} takes a mapping with '{child_key}'"))
+            return None
+        body = body if body is not None else {}
+        checked = check_mapping(body, ports, path, type_, where=body_w, ignore=(child_key,))
+        self.errors.extend(checked.errors)
+        for k, ref in checked.refs.items():  # control nodes take plain values only
+            self.errors.append(where_value(body, k, path).error(f"{type_}: '{k}' cannot be a reference"))
+        name = checked.values.pop("name", "") or type_
+        spec = NodeSpec(type_, kind.kind, name, tw, checked.values, node_kind=kind)
+        raw_children = body.get(child_key)
+        if kind.kind == "composite":
+            if raw_children is None or (isinstance(raw_children, list) and not raw_children):
+                self.errors.append(body_w.error(f"{type_} '{name}' has no children (an empty composite)"))
+                return spec
+            if not isinstance(raw_children, list):
+                self.errors.append(where_value(body, child_key, path).error(
+                    f"{type_}: 'children' is a list of nodes"))
+                return spec
+            for i, c in enumerate(raw_children):
+                cw = where_item(raw_children, i, path)
+                child = self.node(c, cw, path)
+                if child is not None:
+                    spec.children.append(child)
+        else:
+            if raw_children is None:
+                self.errors.append(body_w.error(f"{type_} '{name}' needs a 'child' node"))
+                return spec
+            if isinstance(raw_children, list):
+                self.errors.append(where_value(body, child_key, path).error(
+                    f"{type_}: 'child' is one node (wrap several in a sequence)"))
+                return spec
+            child = self.node(raw_children, where_value(body, child_key, path), path)
+            if child is not None:
+                spec.children.append(child)
+        return spec
+
+    def subtree_ref(self, body, w, path) -> NodeSpec | None:
+        name = body.get("name") if isinstance(body, dict) else body
+        if not isinstance(name, str):
+            self.errors.append(w.error("subtree takes the name of a subtree: 'subtree: NAME'"))
+            return None
+        if name not in self.subtree_raw:
+            hint = did_you_mean(name, self.subtree_raw)
+            known = ", ".join(self.subtree_raw) or "none defined"
+            self.errors.append(w.error(f"unknown subtree '{name}'{hint} (defined: {known})"))
+            return None
+        inner = self.subtree(name, w)
+        if inner is None:
+            return None
+        return NodeSpec("subtree", "subtree", name, w, children=[inner])
+
+    def include_node(self, body, w, path) -> NodeSpec | None:
+        sub = self.include(body, w, self.stack)
+        if sub is None:
+            return None
+        if sub["root_raw"] is None:
+            self.errors.append(w.error(f"included file '{body}' has no 'root' node"))
+            return None
+        saved = (self.subtree_raw, self.subtree_specs, self.in_progress, self.stack)
+        self.written.update(sub["blackboard"])
+        self.included_blackboard.update({k: v for k, v in sub["blackboard"].items()})
+        try:
+            root = self.parse_all(sub)
+        finally:
+            self.subtree_raw, self.subtree_specs, self.in_progress, self.stack = saved
+        if root is None:
+            return None
+        return NodeSpec("subtree", "subtree", sub["name"], w, children=[root])
+
+    def collect_refs(self, body, ports, refs, path, body_w):
+        by_name = {p.name: p for p in ports}
+        for k, ref in refs.items():
+            w = where_value(body, k, path) if isinstance(body, dict) else body_w
+            self.refs.append((w, by_name[k], ref))
+
+
+def load_mission(path: str, registry, extra_keys=()) -> Mission:
+    """Load and check a mission file; raises SourceErrors with every problem."""
+    loader = _Loader(registry, extra_keys)
+    loader.included_blackboard = {}
+    pieces = loader.load(path)
+    root = loader.parse_all(pieces) if pieces is not None else None
+    blackboard = dict(loader.included_blackboard)
+    if pieces is not None:
+        blackboard.update(pieces["blackboard"])
+    known = set(blackboard) | loader.written
+    for w, port, ref in loader.refs:
+        if ref.key not in known:
+            loader.errors.append(w.error(f"'{port.name}' refers to blackboard key '{ref.key}', which is "
+                                         f"never set{did_you_mean(ref.key, known)} (declare it under "
+                                         f"'blackboard:')"))
+        elif ref.key in blackboard and blackboard[ref.key] is not None:
+            try:
+                port.coerce(blackboard[ref.key])
+            except PortError as exc:
+                loader.errors.append(w.error(f"'{port.name}' refers to '{ref.key}' whose initial value "
+                                             f"does not fit: {exc}"))
+    if loader.errors:
+        raise SourceErrors(_sorted(loader.errors))
+    return Mission(path=path, name=pieces["name"], description=str(pieces["doc"].get("description", "")),
+                   blackboard=blackboard, root=root, requires=loader.requires)
+
+
+def _sorted(errors):
+    seen, out = set(), []
+    for e in sorted(errors, key=lambda e: (e.path, e.line, e.col)):
+        if str(e) not in seen:
+            seen.add(str(e))
+            out.append(e)
+    return out

@@ -1,0 +1,254 @@
+"""Port declarations: every behaviour, module and config block says which
+parameters it takes (name, type, default, unit, description), next to its
+code, so files are validated and documented from the declarations.
+"""
+from __future__ import annotations
+
+import difflib
+import math
+import re
+from dataclasses import dataclass, field
+from typing import Any
+
+from .errors import SourceError
+from .yamlsrc import Where, plain, where_key, where_of, where_value
+
+
+class _Required:
+    def __repr__(self) -> str:
+        return "REQUIRED"
+
+
+REQUIRED: Any = _Required()
+
+# "${key}" points at a blackboard key; resolved when the behaviour starts.
+REF_RE = re.compile(r"^\$\{([A-Za-z_][A-Za-z0-9_]*)\}$")
+
+TYPES = ("float", "int", "bool", "str", "point", "points", "list", "dict", "any")
+
+
+@dataclass(frozen=True)
+class Ref:
+    """A parameter value taken from the blackboard when the node starts."""
+
+    key: str
+
+    def __str__(self) -> str:
+        return "${" + self.key + "}"
+
+
+class PortError(ValueError):
+    """A value does not fit its port; the message says why."""
+
+
+@dataclass(frozen=True)
+class Port:
+    name: str
+    type: str
+    default: Any = REQUIRED
+    unit: str = ""
+    description: str = ""
+    choices: tuple | None = None
+    min: float | None = None
+    max: float | None = None
+    # the value may be a "${key}" reference to the blackboard
+    allow_ref: bool = True
+
+    def __post_init__(self):
+        if self.type not in TYPES:
+            raise ValueError(f"port {self.name}: unknown type {self.type!r}")
+
+    @property
+    def required(self) -> bool:
+        return self.default is REQUIRED
+
+    def describe(self) -> dict:
+        d = {"name": self.name, "type": self.type, "unit": self.unit,
+             "description": self.description, "required": self.required}
+        d["default"] = None if self.required else self.default
+        if self.choices:
+            d["choices"] = list(self.choices)
+        if self.min is not None:
+            d["min"] = self.min
+        if self.max is not None:
+            d["max"] = self.max
+        return d
+
+    def coerce(self, value: Any) -> Any:
+        """The value as this port's type, or PortError."""
+        value = plain(value)
+        t = self.type
+        if t == "any":
+            out = value
+        elif t == "bool":
+            if not isinstance(value, bool):
+                raise PortError(f"'{self.name}' must be true or false, got {_show(value)}")
+            out = value
+        elif t == "int":
+            if isinstance(value, bool) or not isinstance(value, int):
+                if isinstance(value, float) and value.is_integer():
+                    value = int(value)
+                else:
+                    raise PortError(f"'{self.name}' must be an integer, got {_show(value)}")
+            out = value
+        elif t == "float":
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise PortError(f"'{self.name}' must be a number, got {_show(value)}")
+            if not math.isfinite(value):
+                raise PortError(f"'{self.name}' must be a finite number, got {value}")
+            out = float(value)
+        elif t == "str":
+            if not isinstance(value, str):
+                raise PortError(f"'{self.name}' must be a string, got {_show(value)}")
+            out = value
+        elif t == "point":
+            out = _point(self.name, value)
+        elif t == "points":
+            if not isinstance(value, list):
+                raise PortError(f"'{self.name}' must be a list of [x, y] points, got {_show(value)}")
+            out = [_point(f"{self.name}[{i}]", v) for i, v in enumerate(value)]
+        elif t == "list":
+            if not isinstance(value, list):
+                raise PortError(f"'{self.name}' must be a list, got {_show(value)}")
+            out = value
+        else:  # dict
+            if not isinstance(value, dict):
+                raise PortError(f"'{self.name}' must be a mapping, got {_show(value)}")
+            out = value
+        if self.choices is not None and out not in self.choices:
+            hint = _did_you_mean(str(out), [str(c) for c in self.choices])
+            raise PortError(f"'{self.name}' must be one of {', '.join(map(str, self.choices))}; "
+                            f"got {_show(out)}{hint}")
+        if isinstance(out, (int, float)) and not isinstance(out, bool):
+            if self.min is not None and out < self.min:
+                raise PortError(f"'{self.name}' must be ≥ {self.min}{_unit(self.unit)}, got {out}")
+            if self.max is not None and out > self.max:
+                raise PortError(f"'{self.name}' must be ≤ {self.max}{_unit(self.unit)}, got {out}")
+        return out
+
+
+def _unit(unit: str) -> str:
+    return f" {unit}" if unit else ""
+
+
+def _show(value: Any) -> str:
+    if value is None:
+        return "nothing"
+    if isinstance(value, str):
+        return repr(value)
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (dict, list)):
+        return "a mapping" if isinstance(value, dict) else "a list"
+    return str(value)
+
+
+def _point(name: str, value: Any) -> tuple[float, float]:
+    if (not isinstance(value, (list, tuple)) or len(value) != 2
+            or any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in value)):
+        raise PortError(f"'{name}' must be a point [x, y] in tiles, got {_show(value)}")
+    return (float(value[0]), float(value[1]))
+
+
+def _did_you_mean(word: str, options) -> str:
+    close = difflib.get_close_matches(word, list(options), n=1, cutoff=0.6)
+    return f" (did you mean '{close[0]}'?)" if close else ""
+
+
+did_you_mean = _did_you_mean
+
+
+def parse_ref(value: Any) -> Ref | None:
+    if isinstance(value, str):
+        m = REF_RE.match(value)
+        if m:
+            return Ref(m.group(1))
+    return None
+
+
+@dataclass
+class Checked:
+    """The result of checking a mapping against ports."""
+
+    values: dict = field(default_factory=dict)
+    refs: dict = field(default_factory=dict)  # port name -> Ref
+    errors: list = field(default_factory=list)
+
+
+def check_mapping(mapping, ports, path: str, what: str, *, where: Where | None = None,
+                  ignore=(), ref_types: dict | None = None) -> Checked:
+    """Check a YAML mapping against ports: unknown, missing, wrong type.
+
+    `ref_types` maps blackboard keys that exist to their initial value (or
+    None when unknown); a reference to any other key is an error.
+    """
+    out = Checked()
+    by_name = {p.name: p for p in ports}
+    if mapping is None:
+        mapping = {}
+    if not isinstance(mapping, dict):
+        w = where or Where(path)
+        out.errors.append(w.error(f"{what} takes a mapping of parameters, got {_show(plain(mapping))}"))
+        return out
+    base = where or where_of(mapping, path)
+    for key, raw in mapping.items():
+        if key in ignore:
+            continue
+        port = by_name.get(key)
+        if port is None:
+            hint = _did_you_mean(str(key), by_name)
+            known = ", ".join(by_name) or "none"
+            out.errors.append(where_key(mapping, key, path).error(
+                f"{what}: unknown parameter '{key}'{hint} (known: {known})"))
+            continue
+        ref = parse_ref(raw)
+        if ref is not None:
+            if not port.allow_ref:
+                out.errors.append(where_value(mapping, key, path).error(
+                    f"{what}: '{key}' cannot be a blackboard reference"))
+            elif ref_types is not None and ref.key not in ref_types:
+                hint = _did_you_mean(ref.key, ref_types)
+                out.errors.append(where_value(mapping, key, path).error(
+                    f"{what}: '{key}' refers to blackboard key '{ref.key}', which is never set{hint}"))
+            else:
+                initial = (ref_types or {}).get(ref.key)
+                if initial is not None:
+                    try:
+                        port.coerce(initial)
+                    except PortError as exc:
+                        out.errors.append(where_value(mapping, key, path).error(
+                            f"{what}: '{key}' refers to '{ref.key}' whose initial value does not fit: {exc}"))
+                out.refs[key] = ref
+            continue
+        try:
+            out.values[key] = port.coerce(raw)
+        except PortError as exc:
+            out.errors.append(where_value(mapping, key, path).error(f"{what}: {exc}"))
+    for port in ports:
+        if port.name in mapping:
+            continue
+        if port.required:
+            out.errors.append(base.error(f"{what}: missing required parameter '{port.name}' ({port.type})"))
+        else:
+            out.values[port.name] = port.default
+    return out
+
+
+def validate_values(ports, values: dict, what: str) -> dict:
+    """Check plain values (from Python, not a file) against ports."""
+    by_name = {p.name: p for p in ports}
+    out = {}
+    for key, raw in values.items():
+        if key not in by_name:
+            raise PortError(f"{what}: unknown parameter '{key}'{_did_you_mean(key, by_name)}")
+        out[key] = by_name[key].coerce(raw)
+    for p in ports:
+        if p.name not in out:
+            if p.required:
+                raise PortError(f"{what}: missing required parameter '{p.name}'")
+            out[p.name] = p.default
+    return out
+
+
+def first_error(errors: list[SourceError]) -> SourceError | None:
+    return errors[0] if errors else None

@@ -1,0 +1,126 @@
+"""The plugin registry, filled from the `istallion.plugins` entry points.
+
+Each entry point names a `register(registry)` callable. The built-in plugins
+register exactly as a third-party distribution would.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from importlib import metadata
+from typing import Callable
+
+from .behaviour import Behaviour
+from .errors import IStallionError
+from .modules import ROLES, Module
+from .ports import did_you_mean
+
+ENTRY_POINT_GROUP = "istallion.plugins"
+
+
+class RegistryError(IStallionError):
+    pass
+
+
+@dataclass
+class ConfigKind:
+    """A kind of YAML file a plugin knows how to check (e.g. a simulator field)."""
+
+    name: str
+    top_key: str
+    check: Callable[[str], list]  # path -> list[SourceError]
+    description: str = ""
+
+
+@dataclass
+class Registry:
+    behaviours: dict[str, type] = field(default_factory=dict)
+    modules: dict[str, dict[str, type]] = field(default_factory=lambda: {r: {} for r in ROLES})
+    config_kinds: dict[str, ConfigKind] = field(default_factory=dict)
+    commands: dict[str, Callable] = field(default_factory=dict)
+    origins: dict[str, str] = field(default_factory=dict)
+    broken: list = field(default_factory=list)  # plugins that failed to load: one line each
+    _current: str = "python"
+
+    # -- adding --------------------------------------------------------------
+    def add_behaviour(self, cls: type) -> type:
+        if not (isinstance(cls, type) and issubclass(cls, Behaviour)) or not cls.TYPE:
+            raise RegistryError(f"{self._current}: {cls!r} is not a Behaviour with a TYPE")
+        if cls.TYPE in self.behaviours and self.behaviours[cls.TYPE] is not cls:
+            raise RegistryError(f"{self._current}: behaviour '{cls.TYPE}' is already registered "
+                                f"by {self.origins.get('b:' + cls.TYPE)}")
+        self.behaviours[cls.TYPE] = cls
+        self.origins["b:" + cls.TYPE] = self._current
+        return cls
+
+    def add_module(self, cls: type) -> type:
+        if not (isinstance(cls, type) and issubclass(cls, Module)) or not cls.NAME:
+            raise RegistryError(f"{self._current}: {cls!r} is not a Module with a NAME")
+        if cls.ROLE not in ROLES:
+            raise RegistryError(f"{self._current}: {cls.__name__} has unknown role '{cls.ROLE}'"
+                                f"{did_you_mean(cls.ROLE, ROLES)}")
+        self.modules[cls.ROLE][cls.NAME] = cls
+        self.origins[f"m:{cls.ROLE}:{cls.NAME}"] = self._current
+        return cls
+
+    def add_config_kind(self, kind: ConfigKind) -> None:
+        self.config_kinds[kind.name] = kind
+
+    def add_command(self, name: str, run: Callable) -> None:
+        """A sub-command of `istallion` a plugin provides (e.g. `gcs`)."""
+        self.commands[name] = run
+
+    # -- looking up ------------------------------------------------------------
+    def module_class(self, role: str, name: str) -> type:
+        impls = self.modules.get(role)
+        if impls is None:
+            raise RegistryError(f"unknown role '{role}'{did_you_mean(role, ROLES)}")
+        if name not in impls:
+            known = ", ".join(sorted(impls)) or "none registered"
+            raise RegistryError(f"no {role} implementation '{name}'{did_you_mean(name, impls)} "
+                                f"(known: {known})")
+        return impls[name]
+
+    # -- loading -----------------------------------------------------------------
+    def load_entry_points(self, group: str = ENTRY_POINT_GROUP) -> "Registry":
+        for ep in sorted(metadata.entry_points(group=group), key=lambda e: e.name):
+            self.load_one(ep.name, ep.load)
+        return self
+
+    def load_one(self, name: str, loader: Callable[[], Callable]) -> None:
+        self._current = name
+        try:
+            register = loader()
+            register(self)
+        except Exception as exc:  # one broken plugin must not take the others down
+            self.broken.append(f"plugin '{name}' failed to load: {type(exc).__name__}: {exc}")
+        finally:
+            self._current = "python"
+
+    def describe(self) -> dict:
+        """Everything registered, with its parameters (for `istallion plugins`)."""
+        return {
+            "behaviours": [
+                {"type": t, "description": c.DESCRIPTION, "plugin": self.origins.get("b:" + t),
+                 "requires": list(c.REQUIRES), "ports": [p.describe() for p in c.PORTS]}
+                for t, c in sorted(self.behaviours.items())
+            ],
+            "modules": [
+                {"role": role, "name": n, "description": c.DESCRIPTION,
+                 "plugin": self.origins.get(f"m:{role}:{n}"), "service": c.SERVICE,
+                 "ports": [p.describe() for p in c.PORTS]}
+                for role, impls in self.modules.items() for n, c in sorted(impls.items())
+            ],
+            "config_kinds": [{"name": k.name, "top_key": k.top_key, "description": k.description}
+                             for k in self.config_kinds.values()],
+        }
+
+
+_default: Registry | None = None
+
+
+def default_registry() -> Registry:
+    """The registry of every installed plugin, loaded once per process."""
+    global _default
+    if _default is None:
+        _default = Registry().load_entry_points()
+    return _default

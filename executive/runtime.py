@@ -1,0 +1,274 @@
+"""The control loop: read sensors → services → tick the tree (at its own
+rate) → apply motor commands → advance the clock. Whatever happens, the
+motors stop and the trace is closed.
+"""
+from __future__ import annotations
+
+import signal
+import time
+import traceback
+from dataclasses import dataclass, field
+from typing import Any
+
+import py_trees
+from py_trees.blackboard import Blackboard
+from py_trees.common import Status
+
+from .clock import SimClock, WallClock
+from .config import RobotConfig
+from .errors import IStallionError
+from .mission import Mission
+from .modules import SERVICE_ORDER
+from .robot import Robot
+from .trace import Trace, ChangeTracker, _jsonable
+
+
+@dataclass
+class RunResult:
+    status: str
+    reason: str
+    sim_time_s: float
+    wall_time_s: float
+    ticks: int
+    cycles: int
+    pose_est: dict | None
+    pose_true: dict | None
+    stats: dict
+    localization: dict | None
+    history: dict = field(default_factory=dict)
+    errors: list = field(default_factory=list)
+    overruns: int = 0
+
+    @property
+    def success(self) -> bool:
+        return self.status == "SUCCESS"
+
+
+class _Stop(Exception):
+    """Raised from a signal handler to leave the loop at once."""
+
+
+def build_robot(config: RobotConfig, clock, emit=None, overrides: dict | None = None) -> Robot:
+    """Make every module of the config and bind them to one Robot."""
+    overrides = overrides or {}
+    made = {}
+    for role, choice in config.modules.items():
+        settings = dict(choice.settings)
+        settings.update(overrides.get(role, {}))
+        made[role] = choice.cls(**settings)
+    driver = made.pop("driver")
+    robot = Robot(driver, made, clock, config.geometry, emit)
+    for module in robot.modules.values():
+        module.bind(robot)
+    return robot
+
+
+def prepare_blackboard(mission: Mission, robot: Robot, initial: dict | None) -> dict:
+    """Initial values: the mission's, then what the world knows, then instructions."""
+    values = dict(mission.blackboard)
+    for k, v in robot.driver.map_hints().items():
+        if k in values:
+            values[k] = v
+    values.update(initial or {})
+    for k, v in values.items():
+        Blackboard.set("/" + k, v)
+    return values
+
+
+class Runner:
+    def __init__(self, mission: Mission, config: RobotConfig, *, trace_path: str | None = None,
+                 initial: dict | None = None, overrides: dict | None = None,
+                 realtime: bool = False, seed: int | None = None, max_time_s: float | None = None):
+        self.mission = mission
+        self.config = config
+        self.trace_path = trace_path
+        self.initial = initial
+        self.overrides = overrides or {}
+        self.realtime = realtime
+        self.seed = seed
+        self.max_time_s = config.control.max_time_s if max_time_s is None else max_time_s
+        self.stop_reason: str | None = None
+        self.robot: Robot | None = None
+
+    def request_stop(self, reason: str) -> None:
+        """Stop the run at the next cycle (emergency stop, a ground station)."""
+        self.stop_reason = reason
+
+    def run(self) -> RunResult:
+        wall0 = time.perf_counter()
+        trace = Trace.open(self.trace_path)
+        Blackboard.clear()
+        root = self.mission.build()
+        cfg = self.config
+        driver_cls = cfg.modules["driver"].cls
+        clock = SimClock() if driver_cls.SIMULATED and not self.realtime else WallClock()
+        robot = build_robot(cfg, clock, overrides=self.overrides,
+                            emit=lambda kind, **data: trace.write({"type": "event", "t": clock.now(),
+                                                                   "kind": kind, **data}))
+        robot.runner = self
+        self.robot = robot
+        tree = py_trees.trees.BehaviourTree(root)
+        tracker = ChangeTracker(root, Blackboard.storage)
+        period = cfg.control.period_s
+        tick_every = cfg.control.tick_every
+        services = sorted((m for m in robot.modules.values() if m.SERVICE),
+                          key=lambda m: SERVICE_ORDER.index(m.ROLE) if m.ROLE in SERVICE_ORDER else 99)
+        every = {m.ROLE: max(1, round(1.0 / (cfg.modules[m.ROLE].rate_hz * period)))
+                 if cfg.modules[m.ROLE].rate_hz > 0 else 1 for m in services}
+        history = {"true": [], "est": []}
+        status, reason, errors = Status.INVALID, "", []
+        cycle = ticks = 0
+        old_handlers = _install_signal_handlers()
+        driver = robot.driver
+        try:
+            trace.write({"type": "start", "version": 1, "mission": self.mission.name, "robot": cfg.name,
+                         "seed": self.seed, "period_s": period, "tick_every": tick_every,
+                         "simulated": bool(clock.simulated),
+                         "nodes": [[n.name, type(n).__name__, n.parent.name if n.parent else None]
+                                   for n in root.iterate()]})
+            driver.start()
+            initial = prepare_blackboard(self.mission, robot, self.initial)
+            trace.write({"type": "event", "t": 0.0, "kind": "blackboard", "values": initial})
+            tree.setup(robot=robot)
+            trace_every = cfg.control.trace_every
+            has_odometer = robot.has("odometer")
+            while True:
+                frame = driver.read()
+                robot.frame = frame
+                now = clock.now()
+                for m in services:
+                    if cycle % every[m.ROLE] == 0:
+                        m.update(frame, now)
+                if self.stop_reason is not None:
+                    status, reason = Status.FAILURE, self.stop_reason
+                    break
+                if cycle % tick_every == 0:
+                    tree.tick()
+                    ticks += 1
+                    status = root.status
+                    line = {"type": "tick", "tick": ticks, "t": now}
+                    changes = tracker.node_changes()
+                    if changes:
+                        line["nodes"] = changes
+                    bb = tracker.bb_changes()
+                    if bb:
+                        line["bb"] = bb
+                    est = robot.pose if has_odometer else None
+                    truth = driver.true_pose()
+                    if est is not None:
+                        line["est"] = [est.x_cm, est.y_cm, est.theta_deg]
+                    if truth is not None:
+                        line["true"] = [truth.x_cm, truth.y_cm, truth.theta_deg]
+                    for ev in driver.drain_events():
+                        trace.write({"type": "event", "t": now, **ev})
+                    trace.write(line)
+                    if status != Status.RUNNING:
+                        reason = _reason(root, status)
+                        break
+                if cycle % trace_every == 0:
+                    _sample(history, now, robot if has_odometer else None, driver)
+                driver.command(robot.commands)
+                driver.advance(period)
+                clock.advance(period)
+                cycle += 1
+                if now >= self.max_time_s:
+                    status, reason = Status.FAILURE, f"time limit of {self.max_time_s:g} s reached"
+                    break
+        except _Stop as exc:
+            status, reason = Status.FAILURE, str(exc)
+        except KeyboardInterrupt:
+            status, reason = Status.FAILURE, "interrupted (Ctrl-C)"
+        except IStallionError as exc:
+            status, reason = Status.FAILURE, str(exc)
+            errors.append(str(exc))
+        except Exception as exc:  # a behaviour raised: the mission fails, the robot stops
+            where = _origin(exc)
+            status, reason = Status.FAILURE, f"{type(exc).__name__} in {where}: {exc}"
+            errors.append(reason)
+        finally:
+            _safe(driver.stop_all)
+            _safe(lambda: root.stop(Status.INVALID) if root.status == Status.RUNNING else None)
+            _safe(lambda: driver.command({m: 0.0 for m in ("left", "right", "m1", "m2")}))
+            _safe(driver.stop_all)
+            now = clock.now()
+            _sample(history, now, robot if robot.has("odometer") else None, driver)
+            for ev in _safe(driver.drain_events) or []:
+                trace.write({"type": "event", "t": now, **ev})
+            stats = _safe(driver.stats) or {}
+            est = robot.pose if robot.has("odometer") else None
+            truth = driver.true_pose()
+            trace.write({"type": "end", "t": now, "status": status.name, "reason": reason,
+                         "ticks": ticks, "stats": stats})
+            trace.close()
+            _restore_signal_handlers(old_handlers)
+            _safe(tree.shutdown)
+            for m in robot.modules.values():
+                _safe(m.close)
+        history["stats"] = stats
+        return RunResult(status=status.name, reason=reason, sim_time_s=round(now, 6),
+                         wall_time_s=time.perf_counter() - wall0, ticks=ticks, cycles=cycle,
+                         pose_est=est.as_dict() if est else None,
+                         pose_true=truth.as_dict() if truth else None, stats=stats,
+                         localization=robot.localization, history=history, errors=errors,
+                         overruns=getattr(clock, "overruns", 0))
+
+
+def _sample(history, now, robot, driver) -> None:
+    truth = driver.true_pose()
+    if truth is not None:
+        history["true"].append([now, truth.x_cm, truth.y_cm, truth.theta_deg])
+    if robot is not None:
+        p = robot.pose
+        history["est"].append([now, p.x_cm, p.y_cm, p.theta_deg])
+
+
+def _reason(root, status) -> str:
+    """The deepest node that failed, with its feedback, as the reason."""
+    if status == Status.SUCCESS:
+        return "mission complete"
+    culprit = None
+    for node in root.iterate():
+        if node.status == Status.FAILURE:
+            culprit = node
+    if culprit is None:
+        return status.name.lower()
+    fb = f": {culprit.feedback_message}" if culprit.feedback_message else ""
+    return f"'{culprit.name}' failed{fb}"
+
+
+def _origin(exc: BaseException) -> str:
+    """Which behaviour raised: the innermost frame whose `self` is a behaviour."""
+    tb = exc.__traceback__
+    found = "the tree"
+    while tb is not None:
+        me = tb.tb_frame.f_locals.get("self")
+        if isinstance(me, py_trees.behaviour.Behaviour):
+            found = f"'{me.name}'"
+        tb = tb.tb_next
+    return found
+
+
+def _safe(fn):
+    try:
+        return fn()
+    except Exception:  # cleanup must go on whatever one step does
+        traceback.print_exc(limit=1)
+        return None
+
+
+def _install_signal_handlers():
+    def on_term(signum, frame):
+        raise _Stop("stopped by SIGTERM")
+
+    try:
+        return signal.signal(signal.SIGTERM, on_term)
+    except ValueError:  # not the main thread: the caller handles its own signals
+        return None
+
+
+def _restore_signal_handlers(old) -> None:
+    if old is not None:
+        try:
+            signal.signal(signal.SIGTERM, old)
+        except ValueError:
+            pass

@@ -1,0 +1,138 @@
+"""Behaviour test kit: a pytest plugin (entry point `pytest11`).
+
+    def test_drive(run_behaviour):
+        result = run_behaviour("drive: {distance_cm: 30}")
+        assert result.status == "SUCCESS"
+        assert abs(result.travel_cm() - 30) < 1.0
+
+Each test starts with a clean blackboard. The robot is the `robot_config`
+fixture (override it in a conftest.py to test against another driver).
+"""
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from typing import Any
+
+import pytest
+from py_trees.blackboard import Blackboard
+
+from .config import RobotConfig, load_robot_config, robot_config_from_dict
+from .geometry import Pose
+from .mission import load_mission
+from .registry import default_registry
+from .runtime import Runner, RunResult
+from .trace import dumps
+
+DEFAULT_TEST_ROBOT = {"robot": "test-sim",
+                      "modules": {"driver": {"use": "sim"}, "odometer": {"use": "midpoint"}}}
+
+
+@dataclass
+class BehaviourResult:
+    status: str
+    reason: str
+    ticks: int
+    sim_time_s: float
+    feedback: str
+    blackboard: dict
+    start_true: Pose | None
+    pose_true: Pose | None
+    pose_est: Pose | None
+    stats: dict
+    events: list
+    run: RunResult
+    robot: Any
+
+    def travel_cm(self) -> float:
+        """How far the robot really moved from where it started."""
+        return self.start_true.distance_to(self.pose_true)
+
+
+class BehaviourHarness:
+    def __init__(self, tmp_path, config: RobotConfig, registry):
+        self.tmp_path = tmp_path
+        self.config = config
+        self.registry = registry
+        self.count = 0
+
+    def __call__(self, node_yaml: str, *, blackboard: dict | None = None, max_ticks: int = 2000,
+                 seed: int = 1, subtrees: str = "", **driver_settings) -> BehaviourResult:
+        """Tick one behaviour (YAML form, e.g. "wait: {seconds: 1}") until it ends or max_ticks."""
+        self.count += 1
+        path = os.path.join(str(self.tmp_path), f"behaviour_{self.count}.yaml")
+        lines = []
+        if blackboard:
+            lines.append("blackboard: " + dumps(blackboard))
+        if subtrees:
+            lines.append(subtrees)
+        lines.append("root:")
+        lines += ["  " + line for line in node_yaml.strip().splitlines()]
+        with open(path, "w", encoding="utf-8") as fh:
+            fh.write("\n".join(lines) + "\n")
+        mission = load_mission(path, self.registry)
+        overrides = {"driver": {"seed": seed, **driver_settings}} if self._has_seed() else {}
+        period = self.config.control.period_s * self.config.control.tick_every
+        trace_path = path.replace(".yaml", ".trace.jsonl")
+        Blackboard.clear()
+        runner = Runner(mission, self.config, trace_path=trace_path, overrides=overrides,
+                        seed=seed, max_time_s=max_ticks * period)
+        result = runner.run()
+        events = _read_events(trace_path)
+        start = next((e for e in _read_lines(trace_path) if e.get("type") == "tick" and "true" in e), None)
+        root = runner.robot  # robot kept for assertions on the world
+        storage = {k.lstrip("/"): v for k, v in Blackboard.storage.items()}
+        fb = _last_feedback(trace_path)
+        return BehaviourResult(
+            status=result.status, reason=result.reason, ticks=result.ticks, sim_time_s=result.sim_time_s,
+            feedback=fb, blackboard=storage,
+            start_true=Pose(*start["true"]) if start else None,
+            pose_true=Pose(**result.pose_true) if result.pose_true else None,
+            pose_est=Pose(**result.pose_est) if result.pose_est else None,
+            stats=result.stats, events=events, run=result, robot=root)
+
+    def _has_seed(self) -> bool:
+        return any(p.name == "seed" for p in self.config.modules["driver"].cls.PORTS)
+
+
+def _read_lines(path):
+    import json
+
+    with open(path, encoding="utf-8") as fh:
+        return [json.loads(line) for line in fh if line.strip()]
+
+
+def _read_events(path):
+    return [e for e in _read_lines(path) if e.get("type") == "event"]
+
+
+def _last_feedback(path) -> str:
+    end = [e for e in _read_lines(path) if e.get("type") == "end"]
+    return end[-1]["reason"] if end else ""
+
+
+@pytest.fixture
+def istallion_registry():
+    return default_registry()
+
+
+@pytest.fixture
+def robot_config(istallion_registry) -> RobotConfig:
+    """The robot behaviours are tested on; override to use another config."""
+    path = os.environ.get("ISTALLION_TEST_ROBOT")
+    if path:
+        return load_robot_config(path, istallion_registry)
+    return robot_config_from_dict(DEFAULT_TEST_ROBOT, istallion_registry)
+
+
+@pytest.fixture
+def clean_blackboard():
+    Blackboard.clear()
+    yield Blackboard
+    Blackboard.clear()
+
+
+@pytest.fixture
+def run_behaviour(tmp_path, robot_config, istallion_registry, clean_blackboard) -> BehaviourHarness:
+    """Build a behaviour from its YAML form and tick it against the robot."""
+    return BehaviourHarness(tmp_path, robot_config, istallion_registry)

@@ -1,0 +1,101 @@
+"""The run trace: one JSON object per line, written as the run goes.
+
+Line types (documented in docs/trace.md):
+  start  {type, version, mission, robot, seed, period_s, tick_every, nodes: [[name, type, parent]]}
+  tick   {type, tick, t, nodes: {name: status} (changed only), bb: {key: value} (changed only),
+          est: [x, y, theta], true: [x, y, theta] (simulation only)}
+  event  {type, t, kind, ...}
+  end    {type, t, status, reason, ticks}
+Each line is flushed when written, so a crash loses at most the current tick.
+"""
+from __future__ import annotations
+
+import copy
+import json
+import math
+from typing import Any, TextIO
+
+VERSION = 1
+_MISSING = object()
+
+
+def _jsonable(value: Any) -> Any:
+    if isinstance(value, float):
+        return round(value, 4) if math.isfinite(value) else str(value)
+    if isinstance(value, (list, tuple)):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, dict):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if isinstance(value, (str, int, bool)) or value is None:
+        return value
+    if hasattr(value, "as_dict"):
+        return _jsonable(value.as_dict())
+    if hasattr(value, "tolist"):
+        return _jsonable(value.tolist())
+    return repr(value)
+
+
+def dumps(obj: dict) -> str:
+    return json.dumps(_jsonable(obj), separators=(",", ":"), ensure_ascii=False)
+
+
+class Trace:
+    def __init__(self, stream: TextIO | None):
+        self.stream = stream
+        self.lines = 0
+
+    @classmethod
+    def open(cls, path: str | None) -> "Trace":
+        return cls(open(path, "w", encoding="utf-8") if path else None)
+
+    def write(self, obj: dict) -> None:
+        if self.stream is None:
+            return
+        self.stream.write(dumps(obj) + "\n")
+        self.stream.flush()
+        self.lines += 1
+
+    def close(self) -> None:
+        if self.stream is not None and not self.stream.closed:
+            self.stream.close()
+
+
+class ChangeTracker:
+    """Which node statuses and blackboard values changed since the last tick."""
+
+    def __init__(self, root, storage: dict):
+        self.nodes = list(root.iterate())
+        self.last_status = [None] * len(self.nodes)
+        self.storage = storage
+        self.last_bb: dict = {}
+
+    def node_changes(self) -> dict:
+        out = {}
+        for i, node in enumerate(self.nodes):
+            s = node.status
+            if s is not self.last_status[i]:
+                self.last_status[i] = s
+                out[node.name] = s.name
+        return out
+
+    def bb_changes(self) -> dict:
+        out = {}
+        last = self.last_bb
+        for k, v in self.storage.items():
+            p = last.get(k, _MISSING)
+            if p is _MISSING or not _same(p, v):
+                last[k] = copy.deepcopy(v) if isinstance(v, (list, dict)) else v
+                out[k.lstrip("/")] = v
+        for k in [k for k in last if k not in self.storage]:
+            del last[k]
+            out[k.lstrip("/")] = None
+        return out
+
+
+def _same(a: Any, b: Any) -> bool:
+    if a is b and not isinstance(a, (list, dict)):
+        return True
+    try:
+        return bool(a == b)
+    except Exception:  # arrays and odd objects: treat as changed
+        return False

@@ -1,0 +1,53 @@
+"""Odometer services: the pose estimate from the drive-wheel tachometers."""
+from __future__ import annotations
+
+from executive import Module, Pose, Port
+
+from .odometry_math import end_of_step_step, midpoint_step, tacho_to_cm
+
+
+class MidpointOdometer(Module):
+    ROLE = "odometer"
+    NAME = "midpoint"
+    DESCRIPTION = "integrates wheel travel with the midpoint heading (SPEC §3)"
+    SERVICE = True
+    PORTS = (Port("start_pose", "list", [0.0, 0.0, 0.0], "cm, cm, deg",
+                  "pose before localization sets it"),)
+    step = staticmethod(midpoint_step)
+
+    def bind(self, robot) -> None:
+        super().bind(robot)
+        self.reset()
+
+    def reset(self) -> None:
+        x, y, t = (float(v) for v in self.settings.get("start_pose", [0.0, 0.0, 0.0]))
+        self.pose = Pose(x, y, t)
+        self._last = None
+        self.travel_cm = 0.0  # total centre travel, for behaviours that measure distance
+
+    def set_pose(self, pose: Pose) -> None:
+        self.pose = pose
+
+    def update(self, frame, now: float) -> None:
+        left, right = frame.tacho_deg.get("left"), frame.tacho_deg.get("right")
+        if left is None or right is None:
+            return
+        if self._last is None:
+            self._last = (left, right)
+            return
+        dl_deg, dr_deg = left - self._last[0], right - self._last[1]
+        self._last = (left, right)
+        if dl_deg == 0 and dr_deg == 0:
+            return
+        g = self.robot.geometry
+        dl = tacho_to_cm(dl_deg, g.wheel_diameter_cm)
+        dr = tacho_to_cm(dr_deg, g.wheel_diameter_cm)
+        x, y, t = self.step(self.pose.x_cm, self.pose.y_cm, self.pose.theta_deg, dl, dr, g.wheelbase_cm)
+        self.pose = Pose(x, y, t)
+        self.travel_cm += (dl + dr) / 2.0
+
+
+class EndOfStepOdometer(MidpointOdometer):
+    NAME = "end_of_step"
+    DESCRIPTION = "the original design's form: heading first, then move along it (for comparison)"
+    step = staticmethod(end_of_step_step)
