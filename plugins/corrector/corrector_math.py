@@ -1,0 +1,121 @@
+"""Two-sensor gridline correction (SPEC §3).
+
+Two colour sensors sit behind_cm behind the rotation centre (along the
+heading) and separation_cm apart across it, symmetric: the left sensor at
+lateral offset -c/2 (to the robot's left), the right one at +c/2. The robot
+drives straight along a field axis (nominal heading 0, 90, 180 or 270) and
+both sensors cross the same gridline, which is perpendicular to that axis.
+
+Heading error: if the robot is turned clockwise of the axis by eps, the left
+sensor is c*sin(eps) further along the axis than the right one. The centre
+then travels s along its heading between the two hits, covering s*cos(eps)
+along the axis, so tan(eps) = s/c: eps = atan(s/c), not asin (asin would be
+right for a distance measured along the axis, which odometry does not give).
+
+Sign convention: true heading = nominal axis heading + eps (clockwise
+positive). s is the centre travel along the heading between the first and
+the second hit, positive when driving forward, negative when reversing.
+Left sensor first while driving forward -> eps > 0 (robot turned clockwise,
+i.e. to the right of the axis).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from executive.geometry import wrap360
+
+_SENSORS = ("left", "right")
+_AXES = ("x", "y")
+
+
+def _check_sensor(name: str, which: str) -> float:
+    """+1 for the right sensor, -1 for the left one (lateral side)."""
+    if which not in _SENSORS:
+        raise ValueError(f"{name} must be 'left' or 'right', got {which!r}")
+    return 1.0 if which == "right" else -1.0
+
+
+def heading_error_deg(s_cm: float, c_cm: float, first: str = "left") -> float:
+    """Heading error eps (degrees) so that true heading = nominal axis heading + eps.
+
+    s_cm: signed centre travel between the first and the second sensor hitting
+    the line (forward positive). c_cm: lateral sensor separation. first: which
+    sensor hit the line first. Within (-90, 90).
+    """
+    if not (c_cm > 0.0):
+        raise ValueError(f"sensor separation must be > 0 cm, got {c_cm}")
+    side = _check_sensor("first", first)
+    # left first while driving forward means the left sensor leads: turned clockwise
+    return -side * math.degrees(math.atan(s_cm / c_cm))
+
+
+def coordinate_across_line(line_coord_cm: float, line_axis: str, heading_deg: float,
+                           behind_cm: float, separation_cm: float, sensor: str) -> float:
+    """Centre's coordinate across the line at the moment ``sensor`` is on it.
+
+    line_axis "x": the line is x = line_coord_cm (vertical), the result is the
+    centre's x; "y": the line is y = line_coord_cm (horizontal), the result is
+    the centre's y. heading_deg is the true heading (nominal + eps); sensor is
+    the one on the line at that moment (the second to cross, for the update
+    made when both have crossed).
+    """
+    if line_axis not in _AXES:
+        raise ValueError(f"line_axis must be 'x' or 'y', got {line_axis!r}")
+    side = _check_sensor("sensor", sensor)
+    t = math.radians(heading_deg)
+    forward = (math.sin(t), math.cos(t))
+    right = (math.cos(t), -math.sin(t))
+    k = 0 if line_axis == "x" else 1
+    # sensor = centre - behind*forward + side*(c/2)*right, and sensor[k] = line
+    offset = -behind_cm * forward[k] + side * 0.5 * separation_cm * right[k]
+    return line_coord_cm - offset
+
+
+def nearest_axis_heading(theta_deg: float) -> float:
+    """The field axis heading (0, 90, 180 or 270) nearest to theta."""
+    return wrap360(90.0 * round(wrap360(theta_deg) / 90.0))
+
+
+def line_axis_for_heading(theta_deg: float) -> str:
+    """Which gridlines a robot driving along this heading crosses: "y" (y = const)
+    when driving north/south, "x" (x = const) when driving east/west."""
+    return "y" if nearest_axis_heading(theta_deg) in (0.0, 180.0) else "x"
+
+
+def nearest_gridline(coord_cm: float, tile_cm: float, n_tiles: int) -> float:
+    """Coordinate of the gridline nearest coord: k*tile for k in 1 .. n_tiles-1.
+
+    Walls (k = 0 and k = n_tiles) are not gridlines; coordinates beyond the
+    outer gridlines map to them. The caller decides whether the distance is
+    small enough to trust the match.
+    """
+    if not (tile_cm > 0.0):
+        raise ValueError(f"tile size must be > 0 cm, got {tile_cm}")
+    if n_tiles < 2:
+        raise ValueError(f"a field of {n_tiles} tiles has no gridlines")
+    k = min(max(round(coord_cm / tile_cm), 1), n_tiles - 1)
+    return k * tile_cm
+
+
+@dataclass(frozen=True)
+class LineFix:
+    theta_deg: float   # corrected (true) heading
+    coord_cm: float    # corrected centre coordinate across the line
+    line_axis: str     # "x" (coord is x) or "y" (coord is y)
+
+
+def line_fix(theta_est_deg: float, s_cm: float, first: str, line_coord_cm: float,
+             behind_cm: float, separation_cm: float) -> LineFix:
+    """Heading and across-line coordinate at the second sensor's hit.
+
+    theta_est_deg: the estimated heading (only its nearest axis is used);
+    line_coord_cm: the known position of the crossed line (e.g. from
+    nearest_gridline of the estimated sensor position).
+    """
+    nominal = nearest_axis_heading(theta_est_deg)
+    theta = wrap360(nominal + heading_error_deg(s_cm, separation_cm, first))
+    second = "right" if first == "left" else "left"
+    axis = line_axis_for_heading(nominal)
+    coord = coordinate_across_line(line_coord_cm, axis, theta, behind_cm, separation_cm, second)
+    return LineFix(theta, coord, axis)
