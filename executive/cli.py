@@ -24,20 +24,17 @@ def _print_errors(exc: IStallionError) -> None:
 
 # -- validate ------------------------------------------------------------------
 def kind_of(path: str, registry) -> str:
+    """What a file is, from its top-level keys; anything unclear is checked as a mission."""
     doc = load_file(path)
     if isinstance(doc, dict):
-        if "root" in doc:
-            return "mission"
-        if "modules" in doc:
+        if "modules" in doc and "root" not in doc:
             return "robot"
         for kind in registry.config_kinds.values():
-            if kind.top_key in doc:
+            if kind.top_key in doc and "root" not in doc:
                 return kind.name
-        if "parameters" in doc or "items" in doc:
+        if ("parameters" in doc or "items" in doc) and "root" not in doc:
             return "instructions"
-    raise SourceError(path, 1, 1, "cannot tell what this file is: a mission has 'root', a robot config "
-                                  "'modules'" + "".join(f", a {k.name} '{k.top_key}'"
-                                                        for k in registry.config_kinds.values()))
+    return "mission"
 
 
 def check_file(path: str, registry) -> list[SourceError]:

@@ -1,0 +1,2 @@
+# expect: 1:1 a mission file is a mapping
+- success

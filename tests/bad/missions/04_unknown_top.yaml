@@ -1,0 +1,3 @@
+# expect: 2:1 unknown top-level key 'roots' (did you mean 'root'?)
+roots:
+  success

@@ -1,0 +1,5 @@
+# expect: 5:9 a node is a type name or a mapping
+root:
+  sequence:
+    children:
+      - 42

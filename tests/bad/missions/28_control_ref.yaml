@@ -1,0 +1,5 @@
+# expect: 5:22 sequence: 'memory' cannot be a blackboard reference
+blackboard:
+  m: true
+root:
+  sequence: {memory: "${m}", children: [success]}

@@ -1,0 +1,2 @@
+include: [20_include_cycle.yaml]
+root: success
