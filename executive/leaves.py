@@ -81,13 +81,16 @@ class Check(Behaviour):
         self.read.register_key(key=self.params["key"], access=Access.READ)
 
     def update(self) -> Status:
-        key, op = self.params["key"], self.param("op")
-        if not self.read.exists(key):
+        key = self.params["key"]
+        try:  # one blackboard read: a missing key raises KeyError
+            actual = self.read.get(key)
+        except KeyError:
             self.feedback_message = f"'{key}' is not set"
             return Status.FAILURE
-        actual = self.read.get(key)
-        ok = op == "exists" or compare(actual, op, self.param("value"))
-        self.feedback_message = f"{key}={actual!r} {op} {self.param('value')!r}: {ok}"
+        op = self.param("op")
+        expected = self.param("value")
+        ok = op == "exists" or compare(actual, op, expected)
+        self.feedback_message = f"{key}={actual!r} {op} {expected!r}"
         return Status.SUCCESS if ok else Status.FAILURE
 
 

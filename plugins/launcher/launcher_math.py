@@ -1,0 +1,93 @@
+"""Ball launcher (seed design: Ball Launcher), as pure functions and a small class.
+
+Motors (executive.driver): m2 cocks the crossbow, m1 loads and fires.
+Signs are those of the motor shaft as the driver sees them: for m1
+positive is clockwise (fires) and negative counter-clockwise (loads); for
+m2 positive winds the elastic (cocks) and negative unwinds it.
+Field conventions (SPEC §2): centimetres, heading 0 = north, clockwise positive.
+"""
+from __future__ import annotations
+
+from typing import NamedTuple, Optional
+
+from executive.geometry import advance, bearing_deg
+
+
+class Step(NamedTuple):
+    motor: str               # "m1" or "m2"
+    target_deg_delta: float  # signed shaft rotation from where the motor stands
+    speed_dps: float         # speed magnitude, > 0
+
+
+def _positive(name: str, value: float) -> float:
+    if not value > 0.0:
+        raise ValueError(f"{name} must be > 0, got {value}")
+    return float(value)
+
+
+def fire_sequence(cock_deg: float, load_deg: float, fire_deg: float,
+                  unwind_deg: Optional[float] = None, cock_dps: float = 400.0,
+                  load_dps: float = 300.0, fire_dps: float = 600.0) -> list[Step]:
+    """The seed design's four steps to load and fire one ball, in order.
+
+    1. m2 winds the elastic and cocks the crossbow (+cock_deg);
+    2. m2 reverses to unwind the string so the elastic moves freely
+       (−unwind_deg, by default the same as cock_deg);
+    3. m1 turns counter-clockwise to push a ball into the crossbow (−load_deg);
+    4. m1 turns clockwise to release the firing pin (+fire_deg).
+    All angles and speeds are magnitudes (> 0); the steps carry the signs.
+    """
+    cock = _positive("cock_deg", cock_deg)
+    unwind = cock if unwind_deg is None else _positive("unwind_deg", unwind_deg)
+    load = _positive("load_deg", load_deg)
+    fire = _positive("fire_deg", fire_deg)
+    cock_speed = _positive("cock_dps", cock_dps)
+    return [
+        Step("m2", cock, cock_speed),
+        Step("m2", -unwind, cock_speed),
+        Step("m1", -load, _positive("load_dps", load_dps)),
+        Step("m1", fire, _positive("fire_dps", fire_dps)),
+    ]
+
+
+class MagazineEmpty(RuntimeError):
+    """take() on an empty magazine."""
+
+
+class Magazine:
+    """The balls the robot carries. take() removes one and raises when none is left."""
+
+    def __init__(self, count: int):
+        if int(count) != count or count < 0:
+            raise ValueError(f"ball count must be a whole number >= 0, got {count}")
+        self._count = int(count)
+
+    @property
+    def count(self) -> int:
+        return self._count
+
+    @property
+    def empty(self) -> bool:
+        return self._count == 0
+
+    def take(self) -> int:
+        """Remove one ball; returns how many are left."""
+        if self._count == 0:
+            raise MagazineEmpty("the magazine is empty")
+        self._count -= 1
+        return self._count
+
+
+def aim_heading(x: float, y: float, tx: float, ty: float) -> float:
+    """Heading in [0, 360) the robot must face at (x, y) to shoot at (tx, ty)."""
+    return bearing_deg(tx - x, ty - y)
+
+
+def landing_point(x: float, y: float, theta_deg: float, range_cm: float) -> tuple[float, float]:
+    """Where a ball shot from (x, y) at heading theta lands: range_cm along the heading."""
+    return advance(x, y, theta_deg, range_cm)
+
+
+def launch_position(tx: float, ty: float, theta_deg: float, range_cm: float) -> tuple[float, float]:
+    """Where to stand, facing theta, for a ball of the given range to land on (tx, ty)."""
+    return advance(tx, ty, theta_deg, -range_cm)
