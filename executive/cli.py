@@ -86,7 +86,12 @@ def cmd_plugins(args, registry) -> int:
     if args.json:
         print(json.dumps(info, indent=2, default=str))
         return EXIT_OK
-    print("Behaviours")
+    print("Control nodes (composites take 'children', decorators 'child')")
+    for c in info["control_nodes"]:
+        print(f"  {c['type']:<22} {c['kind']}: {c['description']}")
+        for p in c["ports"]:
+            print("      " + _port_line(p))
+    print("\nBehaviours")
     for b in info["behaviours"]:
         req = f"  (needs: {', '.join(b['requires'])})" if b["requires"] else ""
         print(f"  {b['type']:<22} {b['description']}{req}   [{b['plugin']}]")
@@ -137,11 +142,36 @@ def _load_run_inputs(args, registry, need_sim: bool):
                 if errors:
                     raise SourceErrors(errors)
             overrides.setdefault("driver", {})[key] = value
+    for item in getattr(args, "set", None) or []:
+        role, key, value = _parse_set(item, config)
+        overrides.setdefault(role, {})[key] = value
     initial = {}
     if instructions is not None:
         initial = instructions.blackboard(mission, args.instructions)
         extra["instructions"] = instructions
     return mission, config, overrides, initial, extra
+
+
+def _parse_set(item: str, config):
+    """--set ROLE.KEY=VALUE: one module setting for this run (VALUE is YAML)."""
+    from .ports import PortError
+    from .yamlsrc import load_text, plain
+
+    if "=" not in item or "." not in item.split("=", 1)[0]:
+        raise IStallionError(f"--set {item}: write ROLE.SETTING=VALUE, e.g. --set driver.slip_sigma=0.01")
+    lhs, raw = item.split("=", 1)
+    role, key = lhs.split(".", 1)
+    if role not in config.modules:
+        raise IStallionError(f"--set {item}: the robot config has no '{role}' module")
+    ports = {p.name: p for p in config.modules[role].cls.PORTS}
+    if key not in ports:
+        from .ports import did_you_mean
+        raise IStallionError(f"--set {item}: {role} '{config.modules[role].use}' has no setting '{key}'"
+                             f"{did_you_mean(key, ports)}")
+    try:
+        return role, key, ports[key].coerce(plain(load_text(raw, "--set")))
+    except PortError as exc:
+        raise IStallionError(f"--set {item}: {exc}") from None
 
 
 def _summary(mission_path, mission, result, seed, config) -> dict:
@@ -211,6 +241,39 @@ def cmd_run(args, registry) -> int:
     return run_mission(args, registry, simulate=False)
 
 
+def cmd_sweep(args, registry) -> int:
+    from .sweep import TrialSpec, print_table, run_sweep, summarize, write_sweep
+
+    if args.n < 1:
+        raise IStallionError("-n must be at least 1")
+    if args.jobs < 1:
+        raise IStallionError("--jobs must be at least 1")
+    args.instructions = None
+    mission, config, overrides, _, _ = _load_run_inputs(args, registry, need_sim=True)
+    robot = args.robot or DEFAULT_ROBOT
+    driver = config.modules["driver"].cls
+    trial_overrides = {role: dict(v) for role, v in overrides.items()}
+    trial_overrides.setdefault("driver", {}).update(getattr(driver, "SWEEP_SETTINGS", {}))
+    trial_overrides["driver"].pop("seed", None)
+    field = trial_overrides["driver"].pop("field", None)
+    out = args.out or os.path.join("out", "sweep_" + os.path.splitext(os.path.basename(args.mission))[0])
+    sets = "".join(f" --set driver.{k}={json.dumps(v)}" for k, v in
+                   getattr(driver, "SWEEP_SETTINGS", {}).items())
+    sets += "".join(f" --set {x}" for x in (args.set or []))
+    command = f"istallion sim {args.mission} --robot {robot}" + (f" --field {field}" if field else "") + sets
+    specs = [TrialSpec(os.path.abspath(args.mission), os.path.abspath(robot), args.seed + i, trial_overrides,
+                       os.path.abspath(field) if field else None) for i in range(args.n)]
+    t0 = time.perf_counter()
+    records = run_sweep(specs, args.jobs, scheduler=args.scheduler, progress=not args.quiet)
+    s = summarize(mission.name, records, time.perf_counter() - t0, args.jobs, command)
+    s["seed"] = args.seed
+    s["command"] = command
+    paths = write_sweep(s, out)
+    print_table(s)
+    print(f"wrote {', '.join(paths)}")
+    return EXIT_OK
+
+
 def cmd_plugin_command(args, registry) -> int:
     return registry.commands[args.command](args.rest)
 
@@ -242,6 +305,8 @@ def build_parser(registry) -> argparse.ArgumentParser:
         sp.add_argument("--instructions", help="instructions file (parameters, waypoints)")
         sp.add_argument("--max-time", type=float, dest="max_time", help="fail after this many seconds")
         sp.add_argument("--link", help="vehicle-side MAVLink URL; wait for a ground station")
+        sp.add_argument("--set", action="append", metavar="ROLE.KEY=VALUE",
+                        help="override one module setting, e.g. --set driver.slip_sigma=0")
         if sim:
             sp.add_argument("--field", help="field file")
             sp.add_argument("--seed", type=int)
@@ -253,6 +318,18 @@ def build_parser(registry) -> argparse.ArgumentParser:
     sm = sub.add_parser("sim", help="run a mission in the simulator")
     run_opts(sm, True)
     sm.set_defaults(func=cmd_sim)
+    sw = sub.add_parser("sweep", help="N randomized simulated trials in parallel")
+    sw.add_argument("mission")
+    sw.add_argument("-n", type=int, default=20, help="number of trials (default 20)")
+    sw.add_argument("--jobs", "-j", type=int, default=os.cpu_count() or 1, help="worker processes")
+    sw.add_argument("--seed", type=int, default=1, help="seed of the first trial (trial i: seed+i)")
+    sw.add_argument("--robot", help=f"robot config (default {DEFAULT_ROBOT})")
+    sw.add_argument("--field", help="field file (default: each trial's randomized layout)")
+    sw.add_argument("--out", help="output folder (default out/sweep_MISSION)")
+    sw.add_argument("--set", action="append", metavar="ROLE.KEY=VALUE", help="a module setting for every trial")
+    sw.add_argument("--scheduler", help="run on a Dask cluster at this address (the dask extra)")
+    sw.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    sw.set_defaults(func=cmd_sweep)
     r = sub.add_parser("run", help="run a mission on a robot (wall clock)")
     run_opts(r, False)
     r.add_argument("--allow-unsigned-fire", action="store_true",
@@ -297,5 +374,5 @@ def main(argv: list[str] | None = None) -> int:
         return 3
 
 
-if __name__ == "__main__":  # pragma: no cover
+if __name__ == "__main__":  # pragma: no cover - python -m executive.cli
     sys.exit(main())

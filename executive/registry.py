@@ -98,7 +98,13 @@ class Registry:
 
     def describe(self) -> dict:
         """Everything registered, with its parameters (for `istallion plugins`)."""
+        from .nodes import ALL as NODE_KINDS
+
         return {
+            "control_nodes": [
+                {"type": k.type, "kind": k.kind, "description": k.description,
+                 "ports": [p.describe() for p in k.ports]} for k in NODE_KINDS.values()
+            ],
             "behaviours": [
                 {"type": t, "description": c.DESCRIPTION, "plugin": self.origins.get("b:" + t),
                  "requires": list(c.REQUIRES), "ports": [p.describe() for p in c.PORTS]}
