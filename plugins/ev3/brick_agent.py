@@ -1,0 +1,610 @@
+#!/usr/bin/env python3
+"""iStallion brick agent: the EV3's motors and sensors over one TCP socket.
+
+Runs on stock ev3dev (stretch: Python 3.5.3, python3-ev3dev2 2.1.0) with the
+standard library and ev3dev2 only. It is one file so it is one file to copy:
+
+    scp brick_agent.py robot@ev3dev.local:
+    ssh robot@ev3dev.local python3 brick_agent.py --port 8765 --watchdog 0.5
+
+This file holds three things, used by both connections of the ev3 driver:
+
+* the device layer (`Ev3Devices`): opens the configured ports through the
+  real ev3dev2 classes, checks what is plugged in, sets sensor modes, and
+  runs one control cycle (`cycle(speeds) -> reading`). The executive's
+  `local` connection imports it directly; the agent serves it over TCP.
+* the wire protocol: newline-delimited JSON, one request and one reply per
+  control cycle (`encode_message`, `LineBuffer`).
+* the server (`AgentServer`, `main`): one client at a time (a new client
+  replaces the old one), and every motor stops when the client disconnects,
+  when no request arrives for the watchdog time, and when the agent exits
+  (SIGTERM, SIGINT, SIGHUP, atexit).
+
+Requests (one JSON object per line, "seq" is echoed in the reply):
+    {"op": "hello", "ports": {"left": "outA", ...}, "stop_action": "brake",
+     "reversed": ["left"]}                      open devices, zero tachos
+    {"op": "cycle", "seq": 7, "speeds": {"left": 180.0, "m1": 0}}
+                                                apply speeds (deg/s), read all
+    {"op": "stop"}                               stop every motor, read all
+    {"op": "ping"}
+Replies: {"ok": true, "seq": 7, "reading": {"t": s, "tacho": {"left": deg},
+          "ultrasonic_cm": 25.5, "colour": {"left": 48.0, "right": 51.0}},
+          "watchdog_stops": 0}
+      or {"ok": false, "seq": 7, "error": "port in1: expected ..."}
+"""
+# Python 3.5: no f-strings, no variable annotations, json.loads needs str.
+import argparse
+import atexit
+import contextlib
+import json
+import math
+import os
+import select
+import signal
+import socket
+import sys
+import time
+
+PROTOCOL_VERSION = 1
+AGENT_VERSION = "1.0"
+DEFAULT_PORT = 8765
+DEFAULT_WATCHDOG_S = 0.5
+MAX_LINE_BYTES = 65536
+
+MOTOR_ROLES = ("left", "right", "m1", "m2")
+SENSOR_ROLES = ("ultrasonic", "colour_left", "colour_right")
+ROLES = MOTOR_ROLES + SENSOR_ROLES
+
+# The default robot (SPEC §4) on the brick's ports.
+DEFAULT_PORTS = {"left": "outA", "right": "outD", "m1": "outB", "m2": "outC",
+                 "ultrasonic": "in1", "colour_left": "in2", "colour_right": "in3"}
+
+LARGE_MOTOR = "lego-ev3-l-motor"
+MEDIUM_MOTOR = "lego-ev3-m-motor"
+ULTRASONIC = "lego-ev3-us"
+COLOUR = "lego-ev3-color"
+
+# role -> (sysfs class, driver_name, what a person calls it)
+EXPECTED = {
+    "left": ("tacho-motor", LARGE_MOTOR, "a large motor"),
+    "right": ("tacho-motor", LARGE_MOTOR, "a large motor"),
+    "m1": ("tacho-motor", MEDIUM_MOTOR, "a medium motor"),
+    "m2": ("tacho-motor", MEDIUM_MOTOR, "a medium motor"),
+    "ultrasonic": ("lego-sensor", ULTRASONIC, "an ultrasonic sensor"),
+    "colour_left": ("lego-sensor", COLOUR, "a colour sensor"),
+    "colour_right": ("lego-sensor", COLOUR, "a colour sensor"),
+}
+SENSOR_MODES = {"ultrasonic": "US-DIST-CM", "colour_left": "COL-REFLECT",
+                "colour_right": "COL-REFLECT"}
+STOP_ACTIONS = ("brake", "hold", "coast")
+# Every class a device at a port could show up in, to say what is there.
+DEVICE_CLASSES = ("tacho-motor", "lego-sensor", "dc-motor", "servo-motor")
+
+
+class DeviceError(Exception):
+    """A port holds the wrong device, nothing, or lost its device."""
+
+
+class ProtocolError(Exception):
+    """A message that is not a JSON object on one line."""
+
+
+# ---------------------------------------------------------------------------
+# ev3dev2 import and root path
+
+_ev3dev2 = None
+
+
+def _import_ev3dev2(sysfs_root):
+    """Import ev3dev2 late: FAKE_SYS must be set before its first import."""
+    global _ev3dev2
+    if _ev3dev2 is None:
+        if sysfs_root and "ev3dev2" not in sys.modules:
+            os.environ.setdefault("FAKE_SYS", "1")
+            # a PC has no evdev; the buttons are not used, so say nothing about them
+            import logging
+            logging.getLogger("ev3dev2.button").setLevel(logging.ERROR)
+        import ev3dev2
+        import ev3dev2.motor
+        import ev3dev2.sensor.lego
+        _ev3dev2 = ev3dev2
+    return _ev3dev2
+
+
+@contextlib.contextmanager
+def _device_root(ev3dev2, sysfs_root):
+    """Point ev3dev2 at sysfs_root while devices are looked up.
+
+    ev3dev2 reads Device.DEVICE_ROOT_PATH only when it looks a device up;
+    an opened device keeps its absolute path, so trees can differ per
+    Ev3Devices (per test) in one process.
+    """
+    if not sysfs_root:
+        yield
+        return
+    saved = ev3dev2.Device.DEVICE_ROOT_PATH
+    ev3dev2.Device.DEVICE_ROOT_PATH = os.path.abspath(sysfs_root)
+    try:
+        yield
+    finally:
+        ev3dev2.Device.DEVICE_ROOT_PATH = saved
+
+
+def _finite(value, what):
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        raise DeviceError("{}: speed must be a number, got {!r}".format(what, value))
+    if not math.isfinite(number):
+        raise DeviceError("{}: speed must be finite, got {}".format(what, value))
+    return number
+
+
+# ---------------------------------------------------------------------------
+# Device layer
+
+
+class Ev3Devices(object):
+    """The robot's devices on one brick, through the real ev3dev2 classes.
+
+    ports: role -> port ("outA".."outD", "in1".."in4"); a role mapped to ""
+    or None is not fitted. Motor speeds are degrees per second of the shaft,
+    positive = forward (clockwise for m1) unless the role is in
+    reversed_motors, which flips both the command and the tachometer.
+    """
+
+    def __init__(self, ports=None, stop_action="brake", reversed_motors=(), sysfs_root=None):
+        self.ports = dict(DEFAULT_PORTS if ports is None else ports)
+        unknown = sorted(set(self.ports) - set(ROLES))
+        if unknown:
+            raise DeviceError("unknown device role(s) {} (known: {})".format(
+                ", ".join(unknown), ", ".join(ROLES)))
+        if stop_action not in STOP_ACTIONS:
+            raise DeviceError("stop_action must be one of {}, got {!r}".format(
+                ", ".join(STOP_ACTIONS), stop_action))
+        bad = sorted(set(reversed_motors) - set(MOTOR_ROLES))
+        if bad:
+            raise DeviceError("reversed motors must be among {}, got {}".format(
+                ", ".join(MOTOR_ROLES), ", ".join(bad)))
+        self.stop_action = stop_action
+        self.sign = dict((m, -1 if m in reversed_motors else 1) for m in MOTOR_ROLES)
+        self.sysfs_root = sysfs_root
+        self.motors = {}        # role -> ev3dev2 motor
+        self.sensors = {}       # role -> ev3dev2 sensor
+        self.found = {}         # role -> driver_name
+        self._count_per_rot = {}
+        self._max_counts = {}
+        self._zero = {}         # role -> position (counts) at open
+        self._last_counts = {}  # role -> speed_sp last applied; 0 = stopped
+        self._t0 = None
+
+    # -- opening -------------------------------------------------------------
+    def fitted(self):
+        return [(role, self.ports[role]) for role in ROLES if self.ports.get(role)]
+
+    def open(self):
+        """Find and check every configured device; raise DeviceError naming
+        each port with a problem and what was found there."""
+        ev3dev2 = _import_ev3dev2(self.sysfs_root)
+        errors = []
+        by_port = {}
+        for role, port in self.fitted():
+            if port in by_port:
+                errors.append("port {}: configured for both {} and {}".format(port, by_port[port], role))
+            by_port[port] = role
+        if errors:
+            raise DeviceError("; ".join(errors))
+        with _device_root(ev3dev2, self.sysfs_root):
+            for role, port in self.fitted():
+                cls, driver, what = EXPECTED[role]
+                there = self._what_is_at(ev3dev2, port)
+                if driver not in there:
+                    found = ", ".join(there) if there else "nothing"
+                    errors.append("port {}: expected {} ({}) for {}, found {}".format(
+                        port, what, driver, role, found))
+                    continue
+                try:
+                    self._open_one(ev3dev2, role, port)
+                except Exception as exc:  # ev3dev2 raises several kinds
+                    errors.append("port {}: could not open {} for {}: {}".format(port, what, role, exc))
+        if errors:
+            self.close()
+            raise DeviceError("; ".join(errors))
+        self._t0 = time.monotonic()
+        for role, motor in self.motors.items():
+            self._zero[role] = motor.position
+
+    @staticmethod
+    def _what_is_at(ev3dev2, port):
+        """driver_names of every device whose address names this port."""
+        found = []
+        for cls in DEVICE_CLASSES:
+            class_path = os.path.join(ev3dev2.Device.DEVICE_ROOT_PATH, cls)
+            for name in ev3dev2.list_device_names(class_path, "*", address=port):
+                device = ev3dev2.Device(cls, name, name_exact=True)
+                try:
+                    found.append(device.get_attr_string(None, "driver_name")[1])
+                except Exception:
+                    found.append("an unreadable {} device".format(cls))
+        return found
+
+    def _open_one(self, ev3dev2, role, port):
+        lego = ev3dev2.sensor.lego
+        motor_cls = {LARGE_MOTOR: ev3dev2.motor.LargeMotor, MEDIUM_MOTOR: ev3dev2.motor.MediumMotor}
+        cls, driver, what = EXPECTED[role]
+        if cls == "tacho-motor":
+            motor = motor_cls[driver](address=port)
+            if self.stop_action not in motor.stop_actions:
+                raise DeviceError("stop action {} not supported (has {})".format(
+                    self.stop_action, ", ".join(motor.stop_actions)))
+            motor.stop_action = self.stop_action
+            motor.stop()
+            self.motors[role] = motor
+            self._count_per_rot[role] = motor.count_per_rot
+            self._max_counts[role] = motor.max_speed
+            self._last_counts[role] = 0
+        else:
+            sensor = (lego.UltrasonicSensor if driver == ULTRASONIC else lego.ColorSensor)(address=port)
+            mode = SENSOR_MODES[role]
+            if mode not in sensor.modes:
+                raise DeviceError("mode {} not offered (has {})".format(mode, ", ".join(sensor.modes)))
+            if sensor.mode != mode:
+                sensor.mode = mode
+            self.sensors[role] = sensor
+        self.found[role] = driver
+
+    # -- one control cycle ---------------------------------------------------
+    def counts_for(self, role, dps):
+        """speed_sp (tacho counts/s) for a shaft speed in deg/s, clamped to max_speed."""
+        cpr = self._count_per_rot[role]
+        counts = int(round(self.sign[role] * dps * cpr / 360.0))
+        limit = self._max_counts[role]
+        return max(-limit, min(limit, counts))
+
+    def apply(self, speeds):
+        """Set motor speeds (deg/s); a motor not named keeps its last speed.
+
+        Only changes are written; a non-zero speed is speed_sp followed by
+        run-forever (ev3dev latches speed_sp at the command), zero is stop
+        with the configured stop_action.
+        """
+        for role, dps in speeds.items():
+            if role not in MOTOR_ROLES:
+                raise DeviceError("unknown motor {!r} (known: {})".format(role, ", ".join(MOTOR_ROLES)))
+            if role not in self.motors:
+                continue  # not fitted on this robot
+            counts = self.counts_for(role, _finite(dps, "motor " + role))
+            if counts == self._last_counts[role]:
+                continue
+            motor = self.motors[role]
+            try:
+                if counts == 0:
+                    motor.stop()
+                else:
+                    motor.run_forever(speed_sp=counts)
+            except Exception as exc:
+                raise DeviceError("port {} ({}): {}".format(self.ports[role], role, exc))
+            self._last_counts[role] = counts
+
+    def sample(self):
+        """Every tachometer (whole degrees since open) and sensor value."""
+        tacho = {}
+        colour = {}
+        ultrasonic = None
+        role = None
+        try:
+            for role, motor in self.motors.items():
+                counts = self.sign[role] * (motor.position - self._zero[role])
+                cpr = self._count_per_rot[role]
+                tacho[role] = counts if cpr == 360 else int(round(counts * 360.0 / cpr))
+            for role, sensor in self.sensors.items():
+                if role == "ultrasonic":
+                    ultrasonic = float(sensor.distance_centimeters)
+                else:
+                    colour[role[len("colour_"):]] = float(sensor.reflected_light_intensity)
+        except Exception as exc:
+            raise DeviceError("port {} ({}): {}".format(self.ports.get(role), role, exc))
+        return {"t": round(time.monotonic() - self._t0, 6), "tacho": tacho,
+                "ultrasonic_cm": ultrasonic, "colour": colour}
+
+    def cycle(self, speeds):
+        """One control cycle: apply every speed, then read everything."""
+        self.apply(speeds)
+        return self.sample()
+
+    def any_running(self):
+        return any(counts != 0 for counts in self._last_counts.values())
+
+    def stop_all(self):
+        """Stop every opened motor; never raises, safe to repeat."""
+        problems = []
+        for role, motor in self.motors.items():
+            try:
+                motor.stop()
+            except Exception as exc:
+                problems.append("{}: {}".format(role, exc))
+            self._last_counts[role] = 0
+        return problems
+
+    def close(self):
+        self.stop_all()
+        self.motors = {}
+        self.sensors = {}
+
+
+def stop_every_motor(sysfs_root=None):
+    """Stop every tacho motor on the brick, configured or not (start-up, exit)."""
+    try:
+        ev3dev2 = _import_ev3dev2(sysfs_root)
+        with _device_root(ev3dev2, sysfs_root):
+            motors = list(ev3dev2.motor.list_motors())
+    except Exception:
+        return
+    for motor in motors:
+        try:
+            motor.stop()
+        except Exception:
+            pass
+
+
+# ---------------------------------------------------------------------------
+# Wire protocol
+
+
+def encode_message(message):
+    """One message: compact JSON and a newline."""
+    return (json.dumps(message, separators=(",", ":")) + "\n").encode("utf-8")
+
+
+class LineBuffer(object):
+    """Bytes from a stream in, whole JSON messages out."""
+
+    def __init__(self):
+        self._pending = b""
+
+    def feed(self, data):
+        self._pending += data
+        messages = []
+        while True:
+            end = self._pending.find(b"\n")
+            if end < 0:
+                break
+            line, self._pending = self._pending[:end], self._pending[end + 1:]
+            if line.strip():
+                messages.append(decode_line(line))
+        if len(self._pending) > MAX_LINE_BYTES:
+            self._pending = b""
+            raise ProtocolError("a message longer than {} bytes".format(MAX_LINE_BYTES))
+        return messages
+
+
+def decode_line(line):
+    try:
+        message = json.loads(line.decode("utf-8"))
+    except ValueError as exc:
+        raise ProtocolError("not JSON: {}".format(exc))
+    if not isinstance(message, dict):
+        raise ProtocolError("a message must be a JSON object")
+    return message
+
+
+# ---------------------------------------------------------------------------
+# Server
+
+
+def _log(text):
+    sys.stderr.write("brick agent: {}\n".format(text))
+    sys.stderr.flush()
+
+
+class _Session(object):
+    def __init__(self, sock, peer):
+        self.sock = sock
+        self.peer = peer
+        self.buffer = LineBuffer()
+        self.devices = None
+        self.last_request = time.monotonic()
+        self.tripped = False   # the watchdog stopped the motors since the last request
+
+    def stop(self):
+        if self.devices is not None:
+            for problem in self.devices.stop_all():
+                _log("could not stop {}".format(problem))
+
+    def close(self):
+        self.stop()
+        if self.devices is not None:
+            self.devices.close()
+            self.devices = None
+        try:
+            self.sock.close()
+        except OSError:
+            pass
+
+
+class AgentServer(object):
+    """Serves Ev3Devices to one client at a time; see the module docstring."""
+
+    def __init__(self, host="0.0.0.0", port=DEFAULT_PORT, watchdog_s=DEFAULT_WATCHDOG_S, sysfs_root=None):
+        self.watchdog_s = watchdog_s
+        self.sysfs_root = sysfs_root
+        self.watchdog_stops = 0
+        self.session = None
+        self.listener = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+        self.listener.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        self.listener.bind((host, port))
+        self.listener.listen(2)
+        self.address = self.listener.getsockname()
+
+    def serve_forever(self):
+        try:
+            while True:
+                self.serve_once()
+        finally:
+            self.shutdown()
+
+    def serve_once(self, max_wait=None):
+        """Wait for one event (a client, a request, the watchdog) and handle it."""
+        session = self.session
+        readable = [self.listener] + ([session.sock] if session else [])
+        timeout = max_wait
+        if session is not None and session.devices is not None and not session.tripped:
+            left = max(0.0, session.last_request + self.watchdog_s - time.monotonic())
+            timeout = left if timeout is None else min(timeout, left)
+        ready = select.select(readable, [], [], timeout)[0]
+        if self.listener in ready:
+            self._accept()
+        if session is not None and session is self.session and session.sock in ready:
+            self._receive(session)
+        session = self.session
+        if (session is not None and session.devices is not None and not session.tripped
+                and time.monotonic() - session.last_request >= self.watchdog_s):
+            session.tripped = True
+            was_running = session.devices.any_running()
+            session.stop()  # always: stopping a stopped motor costs nothing
+            if was_running:
+                self.watchdog_stops += 1
+                _log("watchdog: no request for {:.2f} s, motors stopped".format(self.watchdog_s))
+
+    def _accept(self):
+        sock, peer = self.listener.accept()
+        sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+        if self.session is not None:
+            _log("client {} replaces {}; motors stopped".format(peer, self.session.peer))
+            self.session.close()
+        else:
+            _log("client {} connected".format(peer))
+        self.session = _Session(sock, peer)
+
+    def _drop(self, session, why):
+        _log("client {} {}; motors stopped".format(session.peer, why))
+        session.close()
+        if self.session is session:
+            self.session = None
+
+    def _receive(self, session):
+        try:
+            data = session.sock.recv(65536)
+        except OSError as exc:
+            self._drop(session, "lost ({})".format(exc))
+            return
+        if not data:
+            self._drop(session, "disconnected")
+            return
+        try:
+            messages = session.buffer.feed(data)
+        except ProtocolError as exc:
+            session.stop()
+            self._reply(session, {"ok": False, "error": str(exc)})
+            return
+        for message in messages:
+            session.last_request = time.monotonic()
+            session.tripped = False
+            reply = self._handle(session, message)
+            if "seq" in message:
+                reply["seq"] = message["seq"]
+            if not self._reply(session, reply):
+                return
+
+    def _reply(self, session, reply):
+        reply["watchdog_stops"] = self.watchdog_stops
+        try:
+            session.sock.sendall(encode_message(reply))
+            return True
+        except OSError as exc:
+            self._drop(session, "lost ({})".format(exc))
+            return False
+
+    def _handle(self, session, message):
+        op = message.get("op")
+        try:
+            if op == "hello":
+                if session.devices is not None:
+                    session.devices.close()
+                    session.devices = None
+                devices = Ev3Devices(ports=message.get("ports"),
+                                     stop_action=message.get("stop_action", "brake"),
+                                     reversed_motors=message.get("reversed", ()),
+                                     sysfs_root=self.sysfs_root)
+                devices.open()
+                session.devices = devices
+                return {"ok": True, "protocol": PROTOCOL_VERSION, "agent": AGENT_VERSION,
+                        "python": "{}.{}.{}".format(*sys.version_info[:3]),
+                        "watchdog_s": self.watchdog_s, "devices": devices.found,
+                        "reading": devices.sample()}
+            if op == "ping":
+                return {"ok": True}
+            if op not in ("cycle", "stop"):
+                return {"ok": False, "error": "unknown op {!r} (known: hello, cycle, stop, ping)".format(op)}
+            if session.devices is None:
+                return {"ok": False, "error": "send hello before {}".format(op)}
+            if op == "stop":
+                session.stop()
+                return {"ok": True, "reading": session.devices.sample()}
+            speeds = message.get("speeds") or {}
+            if not isinstance(speeds, dict):
+                raise DeviceError("speeds must be a mapping of motor to deg/s")
+            return {"ok": True, "reading": session.devices.cycle(speeds)}
+        except DeviceError as exc:
+            session.stop()
+            return {"ok": False, "error": str(exc)}
+        except Exception as exc:  # keep serving, but never leave motors running
+            session.stop()
+            _log("unexpected error on {}: {!r}".format(op, exc))
+            return {"ok": False, "error": "agent error on {}: {!r}".format(op, exc)}
+
+    def shutdown(self):
+        if self.session is not None:
+            self._drop(self.session, "closed by agent shutdown")
+        try:
+            self.listener.close()
+        except OSError:
+            pass
+        stop_every_motor(self.sysfs_root)
+
+
+class _Shutdown(BaseException):
+    pass
+
+
+def _on_signal(signum, frame):
+    raise _Shutdown(signum)
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description="iStallion EV3 brick agent")
+    parser.add_argument("--host", default="0.0.0.0", help="address to listen on (default all)")
+    parser.add_argument("--port", type=int, default=DEFAULT_PORT, help="TCP port (0 = any free port)")
+    parser.add_argument("--watchdog", type=float, default=DEFAULT_WATCHDOG_S,
+                        help="stop the motors after this many seconds without a request")
+    parser.add_argument("--fake-sysfs", default=None, help="an ev3dev-like tree to use instead of /sys/class")
+    args = parser.parse_args(argv)
+    if not args.watchdog > 0:
+        parser.error("--watchdog must be > 0")
+    root = args.fake_sysfs
+    atexit.register(stop_every_motor, root)
+    for name in ("SIGTERM", "SIGINT", "SIGHUP"):
+        signum = getattr(signal, name, None)
+        # under nohup SIGHUP arrives ignored: keep it so, the agent outlives the ssh session
+        if signum is not None and signal.getsignal(signum) != signal.SIG_IGN:
+            signal.signal(signum, _on_signal)
+    stop_every_motor(root)  # whatever a previous program left running
+    try:
+        server = AgentServer(args.host, args.port, args.watchdog, root)
+    except OSError as exc:
+        _log("cannot listen on {}:{}: {}".format(args.host, args.port, exc))
+        return 2
+    print("brick agent listening on {}:{} (watchdog {:.2f} s)".format(
+        server.address[0], server.address[1], args.watchdog))
+    sys.stdout.flush()
+    try:
+        server.serve_forever()
+    except _Shutdown as sig:
+        _log("signal {}: motors stopped, exiting".format(sig.args[0]))
+    except KeyboardInterrupt:
+        pass
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
