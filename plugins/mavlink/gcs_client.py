@@ -1,0 +1,349 @@
+"""A small MAVLink 2 ground station for iStallion (pymavlink), for `istallion gcs` and tests.
+
+Every call is non-blocking underneath: `poll()` reads what is pending and
+sends a HEARTBEAT when due.  The blocking helpers loop poll() / `idle()` until
+their answer arrives or their timeout passes on `clock()`.  A CLI keeps the
+defaults (wall clock, a 5 ms sleep); a test that drives a Vehicle in the same
+thread passes its simulated clock and an idle that services the vehicle.
+
+Mission items go up in tile units (as in an instructions file) and are sent
+as MAV_CMD_NAV_WAYPOINT in MAV_FRAME_LOCAL_NED, NED metres * 1e4 (NED x =
+field y), and MAV_CMD_USER_1 (param1 = balls) for fire items.
+"""
+from __future__ import annotations
+
+import os
+import time
+
+os.environ["MAVLINK20"] = "1"   # MAVLink 2 dialect before pymavlink loads one (see vehicle.py)
+
+from pymavlink import mavutil  # noqa: E402
+from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
+
+from executive.geometry import TILE_CM  # noqa: E402
+
+from . import frames  # noqa: E402
+from .mission import ItemRejected, decode_item, encode_item, fire, waypoint  # noqa: E402
+from .params import float32  # noqa: E402
+from .vehicle import ARM_FORCE_MAGIC, MISSION_STATES  # noqa: E402
+
+RESULT_NAMES = {k: v.name for k, v in mavlink.enums["MAV_RESULT"].items()}
+MISSION_RESULT_NAMES = {k: v.name for k, v in mavlink.enums["MAV_MISSION_RESULT"].items()}
+
+
+class GCSError(Exception):
+    pass
+
+
+class GCSTimeout(GCSError):
+    pass
+
+
+class MissionError(GCSError):
+    def __init__(self, result: int, what: str = "mission upload"):
+        self.result = result
+        super().__init__(f"{what}: {MISSION_RESULT_NAMES.get(result, result)}")
+
+
+class ParamRejected(GCSError):
+    def __init__(self, name: str, wanted: float, echoed: float):
+        self.name, self.wanted, self.echoed = name, wanted, echoed
+        super().__init__(f"vehicle kept {name} = {echoed:g} (asked for {wanted:g})")
+
+
+class CommandError(GCSError):
+    def __init__(self, command: int, result: int):
+        self.command, self.result = command, result
+        name = mavlink.enums["MAV_CMD"][command].name if command in mavlink.enums["MAV_CMD"] else command
+        super().__init__(f"{name}: {RESULT_NAMES.get(result, result)}")
+
+
+def item_record(item, tile_cm: float = TILE_CM) -> dict:
+    """A mission record from any of: a Vehicle record ({"kind", "x_cm", "y_cm"}),
+    an instructions item ({"kind": "waypoint", "point": [x, y]} in tiles,
+    {"kind": "fire", "count": n}) or the YAML short form ({"waypoint": [x, y]}, {"fire": n})."""
+    if not isinstance(item, dict):
+        raise ValueError(f"a mission item is a mapping, got {item!r}")
+    if "kind" not in item and len(item) == 1:
+        (kind, value), = item.items()
+        item = {"kind": kind, "point": value} if kind == "waypoint" else {"kind": kind, "count": value}
+    kind = item.get("kind")
+    if kind == "waypoint":
+        if "x_cm" in item:
+            return waypoint(item["x_cm"], item["y_cm"], tile_cm)
+        x_t, y_t = item["point"]
+        return waypoint(float(x_t) * tile_cm, float(y_t) * tile_cm, tile_cm)
+    if kind == "fire":
+        return fire(int(item.get("count", 1)))
+    raise ValueError(f"a mission item is a waypoint or a fire item, got {item!r}")
+
+
+class GroundStation:
+    def __init__(self, url: str = "udpout:127.0.0.1:14550", *, source_system: int = 255,
+                 source_component: int = mavlink.MAV_COMP_ID_MISSIONPLANNER, target_system: int = 1,
+                 target_component: int = mavlink.MAV_COMP_ID_AUTOPILOT1, signing_key: bytes | None = None,
+                 clock=time.monotonic, idle=None, heartbeat_hz: float = 1.0, retry_s: float = 1.0,
+                 tile_cm: float = TILE_CM):
+        self.target = (target_system, target_component)
+        self.clock = clock
+        self.idle = idle or (lambda: time.sleep(0.005))
+        self.retry_s = retry_s
+        self.tile_cm = tile_cm
+        self._heartbeat_period = 1.0 / heartbeat_hz
+        self._next_heartbeat = float("-inf")
+        self.conn = mavutil.mavlink_connection(url, source_system=source_system,
+                                               source_component=source_component, dialect="common")
+        if signing_key is not None:
+            self.conn.setup_signing(bytes(signing_key), sign_outgoing=True)
+        self.last = {}                     # message type -> latest message from the vehicle
+        self.statustexts: list[tuple[int, str]] = []
+        self._chunks = {}
+
+    def __repr__(self) -> str:
+        return f"GroundStation(target={self.target})"
+
+    # ---- plumbing -------------------------------------------------------------
+
+    def poll(self) -> list:
+        """Read everything pending from the vehicle (never blocks); heartbeat when due."""
+        now = self.clock()
+        if now >= self._next_heartbeat:
+            self._next_heartbeat = now + self._heartbeat_period
+            self.conn.mav.heartbeat_send(mavlink.MAV_TYPE_GCS, mavlink.MAV_AUTOPILOT_INVALID, 0, 0, 0)
+        out = []
+        while True:
+            m = self.conn.recv_match(blocking=False)
+            if m is None:
+                return out
+            if m.get_type() == "BAD_DATA" or (m.get_srcSystem(), m.get_srcComponent()) != self.target:
+                continue
+            self.last[m.get_type()] = m
+            if m.get_type() == "STATUSTEXT":
+                self._statustext(m)
+            out.append(m)
+
+    def _statustext(self, m) -> None:
+        if m.id == 0:
+            self.statustexts.append((m.severity, m.text))
+            return
+        parts = self._chunks.setdefault(m.id, {})
+        parts[m.chunk_seq] = m.text
+        if len(m.text) < 50:      # a NUL ended it: the last chunk
+            self.statustexts.append((m.severity, "".join(parts[i] for i in sorted(parts))))
+            del self._chunks[m.id]
+
+    def until(self, answer, timeout: float, tick=None):
+        """Poll until answer(msg) returns non-None; tick() runs between polls (resends)."""
+        end = self.clock() + timeout
+        while True:
+            for m in self.poll():
+                r = answer(m)
+                if r is not None:
+                    return r
+            if self.clock() >= end:
+                raise GCSTimeout(f"no answer from the vehicle in {timeout:g} s")
+            if tick is not None:
+                tick()
+            self.idle()
+
+    def _retrying(self, send, retries: int = 3):
+        """tick() for until(): send() now and again every retry_s, `retries` more times."""
+        state = {"next": self.clock() + self.retry_s, "left": retries}
+        send()
+
+        def tick():
+            if self.clock() >= state["next"] and state["left"] > 0:
+                state["left"] -= 1
+                state["next"] = self.clock() + self.retry_s
+                send()
+        return tick
+
+    def connect(self, timeout: float = 5.0):
+        """Announce ourselves and wait for the vehicle's HEARTBEAT."""
+        return self.wait_heartbeat(timeout)
+
+    def wait_heartbeat(self, timeout: float = 5.0):
+        return self.until(lambda m: m if m.get_type() == "HEARTBEAT" else None, timeout)
+
+    def close(self) -> None:
+        self.conn.close()
+
+    # ---- parameters -----------------------------------------------------------
+
+    def get_param(self, name: str, timeout: float = 3.0) -> float:
+        name = name.upper()
+        tick = self._retrying(lambda: self.conn.mav.param_request_read_send(
+            *self.target, name.encode("ascii"), -1))
+        return self.until(lambda m: m.param_value if m.get_type() == "PARAM_VALUE" and m.param_id == name
+                          else None, timeout, tick)
+
+    def fetch_params(self, timeout: float = 5.0) -> dict:
+        """All parameters: PARAM_REQUEST_LIST, then missing indices one by one."""
+        got, count = {}, [None]
+        last_seen = [self.clock()]
+
+        def answer(m):
+            if m.get_type() == "PARAM_VALUE":
+                got[m.param_index] = (m.param_id, m.param_value)
+                count[0] = m.param_count
+                last_seen[0] = self.clock()
+                if len(got) >= count[0]:
+                    return True
+            return None
+
+        def tick():
+            if self.clock() - last_seen[0] >= self.retry_s:
+                last_seen[0] = self.clock()
+                if count[0] is None:
+                    self.conn.mav.param_request_list_send(*self.target)
+                else:
+                    for i in range(count[0]):
+                        if i not in got:
+                            self.conn.mav.param_request_read_send(*self.target, b"", i)
+
+        self.conn.mav.param_request_list_send(*self.target)
+        self.until(answer, timeout, tick)
+        return {name: value for name, value in got.values()}
+
+    def set_param(self, name: str, value: float, timeout: float = 3.0) -> float:
+        """Set and return the echoed value; ParamRejected when the vehicle kept another."""
+        name = name.upper()
+        tick = self._retrying(lambda: self.conn.mav.param_set_send(
+            *self.target, name.encode("ascii"), float(value), mavlink.MAV_PARAM_TYPE_REAL32))
+        echoed = self.until(lambda m: m.param_value if m.get_type() == "PARAM_VALUE" and m.param_id == name
+                            else None, timeout, tick)
+        if not (echoed == float32(value) or abs(echoed - value) <= 1e-4 * max(1.0, abs(value))):
+            raise ParamRejected(name, value, echoed)
+        return echoed
+
+    # ---- missions -------------------------------------------------------------
+
+    def upload_mission(self, items, timeout: float = 10.0) -> None:
+        """Upload items (see item_record); MissionError with the vehicle's result if refused."""
+        records = [item_record(it, self.tile_cm) for it in items]
+        asked = [False]
+
+        def send_count():
+            if not asked[0]:
+                self.conn.mav.mission_count_send(*self.target, len(records), mavlink.MAV_MISSION_TYPE_MISSION)
+
+        def answer(m):
+            t = m.get_type()
+            if t in ("MISSION_REQUEST_INT", "MISSION_REQUEST") and m.mission_type == 0:
+                asked[0] = True
+                if 0 <= m.seq < len(records):
+                    self._send_item(m.seq, records[m.seq], as_int=t == "MISSION_REQUEST_INT")
+            elif t == "MISSION_ACK" and m.mission_type == 0:
+                return m.type
+            return None
+
+        result = self.until(answer, timeout, self._retrying(send_count, retries=5))
+        if result != mavlink.MAV_MISSION_ACCEPTED:
+            raise MissionError(result)
+
+    def _send_item(self, seq: int, record: dict, as_int: bool = True) -> None:
+        f = encode_item(record, as_int=as_int)
+        send = self.conn.mav.mission_item_int_send if as_int else self.conn.mav.mission_item_send
+        send(*self.target, seq, f["frame"], f["command"], 0, 1, f["param1"], f["param2"], f["param3"],
+             f["param4"], f["x"], f["y"], f["z"], mavlink.MAV_MISSION_TYPE_MISSION)
+
+    def download_mission(self, timeout: float = 10.0) -> list[dict]:
+        """The vehicle's mission as records (kind waypoint x_cm/y_cm/point, kind fire count)."""
+        count = self.until(lambda m: m.count if m.get_type() == "MISSION_COUNT" and m.mission_type == 0 else None,
+                           timeout, self._retrying(lambda: self.conn.mav.mission_request_list_send(*self.target)))
+        got = {}
+
+        def request_missing():
+            for seq in range(count):
+                if seq not in got:
+                    self.conn.mav.mission_request_int_send(*self.target, seq, mavlink.MAV_MISSION_TYPE_MISSION)
+                    return
+
+        def answer(m):
+            if m.get_type() == "MISSION_ITEM_INT" and m.mission_type == 0 and 0 <= m.seq < count:
+                try:
+                    got[m.seq] = decode_item(m.command, m.frame, m.param1, m.x, m.y, is_int=True,
+                                             xy_mode="1e4", tile_cm=self.tile_cm)
+                except ItemRejected as exc:
+                    raise GCSError(f"vehicle sent item {m.seq} we cannot read: {exc}") from None
+                if len(got) == count:
+                    return True
+                request_missing()
+            return None
+
+        if count:
+            self.until(answer, timeout, self._retrying(request_missing, retries=10))
+        self.conn.mav.mission_ack_send(*self.target, mavlink.MAV_MISSION_ACCEPTED, mavlink.MAV_MISSION_TYPE_MISSION)
+        return [got[s] for s in range(count)]
+
+    def clear_mission(self, timeout: float = 3.0) -> None:
+        result = self.until(lambda m: m.type if m.get_type() == "MISSION_ACK" else None, timeout,
+                            self._retrying(lambda: self.conn.mav.mission_clear_all_send(
+                                *self.target, mavlink.MAV_MISSION_TYPE_MISSION)))
+        if result != mavlink.MAV_MISSION_ACCEPTED:
+            raise MissionError(result, "mission clear")
+
+    def set_current(self, seq: int, timeout: float = 3.0) -> None:
+        self.until(lambda m: True if m.get_type() == "MISSION_CURRENT" and m.seq == seq else None, timeout,
+                   self._retrying(lambda: self.conn.mav.mission_set_current_send(*self.target, seq)))
+
+    # ---- commands -------------------------------------------------------------
+
+    def command(self, command: int, *params: float, timeout: float = 3.0) -> int:
+        """COMMAND_LONG, re-sent with confirmation+1 until its COMMAND_ACK; returns MAV_RESULT."""
+        p = (list(params) + [0.0] * 7)[:7]
+        confirmation = [0]
+
+        def send():
+            self.conn.mav.command_long_send(*self.target, command, confirmation[0], *p)
+            confirmation[0] = min(255, confirmation[0] + 1)
+
+        return self.until(lambda m: m.result if m.get_type() == "COMMAND_ACK" and m.command == command else None,
+                          timeout, self._retrying(send))
+
+    def _must(self, command: int, *params: float) -> None:
+        result = self.command(command, *params)
+        if result != mavlink.MAV_RESULT_ACCEPTED:
+            raise CommandError(command, result)
+
+    def start(self, first: int = 0, last: int = 0) -> None:
+        self._must(mavlink.MAV_CMD_MISSION_START, first, last)
+
+    def pause(self) -> None:
+        self._must(mavlink.MAV_CMD_DO_PAUSE_CONTINUE, 0)
+
+    def resume(self) -> None:
+        self._must(mavlink.MAV_CMD_DO_PAUSE_CONTINUE, 1)
+
+    def estop(self, via: str = "terminate") -> None:
+        """Emergency stop: "terminate" (DO_FLIGHTTERMINATION) or "disarm" (ARM_DISARM force)."""
+        if via == "terminate":
+            self._must(mavlink.MAV_CMD_DO_FLIGHTTERMINATION, 1)
+        elif via == "disarm":
+            self._must(mavlink.MAV_CMD_COMPONENT_ARM_DISARM, 0, ARM_FORCE_MAGIC)
+        else:
+            raise ValueError("estop via 'terminate' or 'disarm'")
+
+    def fire(self, count: int = 1) -> None:
+        self._must(mavlink.MAV_CMD_USER_1, count)
+
+    # ---- telemetry ------------------------------------------------------------
+
+    def telemetry(self) -> dict:
+        """What the vehicle last said, in field units (None where nothing was heard yet)."""
+        out = {"pose": None, "velocity_cm_s": None, "state": None, "armed": None,
+               "mission_current": None, "mission_total": None, "statustexts": list(self.statustexts)}
+        hb = self.last.get("HEARTBEAT")
+        if hb is not None:
+            out["state"] = MISSION_STATES[hb.custom_mode] if hb.custom_mode < len(MISSION_STATES) else None
+            out["armed"] = bool(hb.base_mode & mavlink.MAV_MODE_FLAG_SAFETY_ARMED)
+        lp, att = self.last.get("LOCAL_POSITION_NED"), self.last.get("ATTITUDE")
+        if lp is not None:
+            x_cm, y_cm = frames.ned_m_to_field(lp.x, lp.y)
+            theta = frames.yaw_to_heading(att.yaw) if att is not None else None
+            out["pose"] = {"x_cm": x_cm, "y_cm": y_cm, "theta_deg": theta}
+            out["velocity_cm_s"] = frames.ned_m_to_field(lp.vx, lp.vy)
+        mc = self.last.get("MISSION_CURRENT")
+        if mc is not None:
+            out["mission_current"], out["mission_total"] = mc.seq, mc.total
+        return out
