@@ -8,7 +8,7 @@ from .driver import MOTORS, Driver
 from .errors import DriverError, IStallionError, SourceError, SourceErrors
 from .geometry import TILE_CM, Pose, advance, bearing_deg, corner_transform, tiles_to_cm, wrap180, wrap360
 from .mission import Mission, load_mission
-from .modules import ROLES, Module
+from .modules import ROLES, Link, Module
 from .ports import REQUIRED, Port, PortError, check_mapping
 from .registry import ConfigKind, Registry, default_registry
 from .robot import Geometry, Robot, SensorFrame
@@ -18,7 +18,7 @@ __all__ = [
     "Status", "Behaviour", "Clock", "SimClock", "WallClock", "RobotConfig", "load_robot_config",
     "MOTORS", "Driver", "DriverError", "IStallionError", "SourceError", "SourceErrors", "TILE_CM",
     "Pose", "advance", "bearing_deg", "corner_transform", "tiles_to_cm", "wrap180", "wrap360",
-    "Mission", "load_mission", "ROLES", "Module", "REQUIRED", "Port", "PortError", "check_mapping",
+    "Mission", "load_mission", "ROLES", "Link", "Module", "REQUIRED", "Port", "PortError", "check_mapping",
     "ConfigKind", "Registry", "default_registry", "Geometry", "Robot", "SensorFrame", "Where",
     "load_file", "where_item", "where_key", "where_value",
 ]

@@ -145,10 +145,22 @@ def _load_run_inputs(args, registry, need_sim: bool):
     for item in getattr(args, "set", None) or []:
         role, key, value = _parse_set(item, config)
         overrides.setdefault(role, {})[key] = value
+    link_url = getattr(args, "link", None)
+    if link_url:
+        if "link" not in config.modules:
+            impls = registry.modules.get("link", {})
+            if not impls:
+                raise IStallionError("--link: no link implementation is installed")
+            config = config.with_module("link", impls[sorted(impls)[0]])
+        overrides.setdefault("link", {})["url"] = link_url
     initial = {}
     if instructions is not None:
-        initial = instructions.blackboard(mission, args.instructions)
-        extra["instructions"] = instructions
+        # checked against the mission either way; with a link they travel over it
+        as_blackboard = instructions.blackboard(mission, args.instructions)
+        if "link" in config.modules:
+            extra["instructions"] = instructions
+        else:
+            initial = as_blackboard
     return mission, config, overrides, initial, extra
 
 
@@ -208,8 +220,8 @@ def run_mission(args, registry, simulate: bool) -> int:
     os.makedirs(out, exist_ok=True)
     runner = Runner(mission, config, trace_path=os.path.join(out, "trace.jsonl"), initial=initial,
                     overrides=overrides, realtime=not simulate or getattr(args, "realtime", False),
-                    seed=seed, max_time_s=getattr(args, "max_time", None))
-    runner.extra = extra
+                    seed=seed, max_time_s=getattr(args, "max_time", None),
+                    instructions=extra.get("instructions"))
     result = runner.run()
     summary = _summary(args.mission, mission, result, seed, config)
     with open(os.path.join(out, "summary.json"), "w", encoding="utf-8") as fh:

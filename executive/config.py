@@ -87,6 +87,13 @@ class RobotConfig:
         mods[role] = ModuleChoice(role, choice.use, choice.cls, settings, choice.rate_hz, choice.where)
         return RobotConfig(self.path, self.name, self.geometry, self.control, mods)
 
+    def with_module(self, role: str, cls: type) -> "RobotConfig":
+        """A copy with one more module at its default settings (e.g. --link adds a link)."""
+        settings = {p.name: p.default for p in cls.PORTS if not p.required}
+        mods = dict(self.modules)
+        mods[role] = ModuleChoice(role, cls.NAME, cls, settings)
+        return RobotConfig(self.path, self.name, self.geometry, self.control, mods)
+
 
 def _block(doc, key, ports, path, errors, what):
     raw = doc.get(key) if isinstance(doc, dict) else None

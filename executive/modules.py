@@ -65,3 +65,23 @@ class Module:
 
     def close(self) -> None:
         """Release anything held (files, sockets)."""
+
+
+class Link(Module):
+    """A ground-station link (role `link`), serviced every control cycle.
+
+    It lands parameters on the blackboard, turns commands into
+    robot.pause()/resume()/emergency_stop(), and reports the pose.
+    """
+
+    ROLE: ClassVar[str] = "link"
+    SERVICE: ClassVar[bool] = True
+
+    def deliver(self, instructions) -> None:
+        """Send an instructions file through the link as a ground station would
+        (`istallion sim --instructions` with a link in the robot config)."""
+        raise NotImplementedError
+
+    def started(self) -> bool:
+        """True once the ground station has said start (MISSION_START)."""
+        return True

@@ -54,7 +54,10 @@ class Robot:
         self.frame = SensorFrame()
         self.commands: dict[str, float] = {}
         self.localization: dict | None = None
+        self.paused = False
+        self.estop_reason: str | None = None
         self._emit = emit or (lambda kind, **data: None)
+        self.listeners: list[Callable[..., None]] = []  # e.g. a link forwarding events as STATUSTEXT
 
     # modules -------------------------------------------------------------
     def module(self, role: str) -> Any:
@@ -88,10 +91,31 @@ class Robot:
         for m in ("left", "right", "m1", "m2"):
             self.commands[m] = 0.0
 
+    def emergency_stop(self, reason: str) -> None:
+        """Halt the tree and stop every motor within this control cycle."""
+        if self.estop_reason is None:
+            self.estop_reason = reason
+            self.stop_motors()
+            self.driver.stop_all()
+            self.event("estop", reason=reason)
+
+    def pause(self) -> None:
+        """Hold still: the tree is not ticked and the motors stay stopped until resume()."""
+        if not self.paused:
+            self.paused = True
+            self.event("paused")
+
+    def resume(self) -> None:
+        if self.paused:
+            self.paused = False
+            self.event("resumed")
+
     # events -----------------------------------------------------------------
     def event(self, kind: str, **data: Any) -> None:
         """Something worth a line in the trace (and a STATUSTEXT on a link)."""
         self._emit(kind, **data)
+        for listener in self.listeners:
+            listener(kind, **data)
 
     def record_localization(self, pose_est: Pose, corner: int) -> None:
         """Called by a localizer when it has set the field pose."""

@@ -44,6 +44,9 @@ class RunResult:
         return self.status == "SUCCESS"
 
 
+_ZERO = {"left": 0.0, "right": 0.0, "m1": 0.0, "m2": 0.0}
+
+
 class _Stop(Exception):
     """Raised from a signal handler to leave the loop at once."""
 
@@ -78,7 +81,8 @@ def prepare_blackboard(mission: Mission, robot: Robot, initial: dict | None) -> 
 class Runner:
     def __init__(self, mission: Mission, config: RobotConfig, *, trace_path: str | None = None,
                  initial: dict | None = None, overrides: dict | None = None,
-                 realtime: bool = False, seed: int | None = None, max_time_s: float | None = None):
+                 realtime: bool = False, seed: int | None = None, max_time_s: float | None = None,
+                 instructions=None):
         self.mission = mission
         self.config = config
         self.trace_path = trace_path
@@ -87,6 +91,7 @@ class Runner:
         self.realtime = realtime
         self.seed = seed
         self.max_time_s = config.control.max_time_s if max_time_s is None else max_time_s
+        self.instructions = instructions  # sent through the link when the config has one
         self.stop_reason: str | None = None
         self.robot: Robot | None = None
 
@@ -128,6 +133,8 @@ class Runner:
                                    for n in root.iterate()]})
             driver.start()
             initial = prepare_blackboard(self.mission, robot, self.initial)
+            if self.instructions is not None and robot.has("link"):
+                robot.module("link").deliver(self.instructions)
             trace.write({"type": "event", "t": 0.0, "kind": "blackboard", "values": initial})
             tree.setup(robot=robot)
             trace_every = cfg.control.trace_every
@@ -139,10 +146,14 @@ class Runner:
                 for m in services:
                     if cycle % every[m.ROLE] == 0:
                         m.update(frame, now)
+                if self.stop_reason is None and robot.estop_reason is not None:
+                    self.stop_reason = f"emergency stop: {robot.estop_reason}"
                 if self.stop_reason is not None:
                     status, reason = Status.FAILURE, self.stop_reason
                     break
-                if cycle % tick_every == 0:
+                if robot.paused:
+                    driver.command(_ZERO)
+                elif cycle % tick_every == 0:
                     tree.tick()
                     ticks += 1
                     status = root.status
@@ -167,7 +178,8 @@ class Runner:
                         break
                 if cycle % trace_every == 0:
                     _sample(history, now, robot if has_odometer else None, driver)
-                driver.command(robot.commands)
+                if not robot.paused:
+                    driver.command(robot.commands)
                 driver.advance(period)
                 clock.advance(period)
                 cycle += 1
@@ -188,7 +200,7 @@ class Runner:
         finally:
             _safe(driver.stop_all)
             _safe(lambda: root.stop(Status.INVALID) if root.status == Status.RUNNING else None)
-            _safe(lambda: driver.command({m: 0.0 for m in ("left", "right", "m1", "m2")}))
+            _safe(lambda: driver.command(_ZERO))
             _safe(driver.stop_all)
             now = clock.now()
             _sample(history, now, robot if robot.has("odometer") else None, driver)

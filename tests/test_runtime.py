@@ -186,3 +186,46 @@ def test_subtrees_and_includes(tmp_path):
     assert result.status == "SUCCESS" and 0.2 <= result.sim_time_s <= 0.3
     names = [n[0] for n in lines[0]["nodes"]]
     assert "nap" in names and "lib" in names
+
+
+def test_emergency_stop_halts_within_one_cycle(tmp_path):
+    from fakes import Counter
+
+    class EStopAt(Counter):
+        NAME = "estop_at"
+
+        def update(self, frame, now):
+            if now >= 0.5:
+                self.robot.emergency_stop("test")
+
+    REG.add_module(EStopAt)
+    cfg = robot_config_from_dict({"modules": {"driver": {"use": "kinematic"}, "odometer": {"use": "midpoint"},
+                                              "odometry_corrector": {"use": "estop_at"}}}, REG)
+    result, lines, runner = run(tmp_path, "root:\n  drive: {distance_cm: 500}\n", cfg=cfg)
+    assert result.status == "FAILURE" and result.reason == "emergency stop: test"
+    log = runner.robot.driver.log
+    # no cycle after 0.5 s applied a non-zero speed
+    assert all(s["left"] == 0 and s["right"] == 0 for t, s in log if t >= 0.5 - 1e-9)
+    assert any(s["left"] > 0 for t, s in log if t < 0.5)
+    assert any(l.get("kind") == "estop" for l in lines)
+
+
+def test_pause_holds_still_and_resume_continues(tmp_path):
+    from fakes import Counter
+
+    class PauseWindow(Counter):
+        NAME = "pause_window"
+
+        def update(self, frame, now):
+            if 0.2 <= now < 0.6:
+                self.robot.pause()
+            else:
+                self.robot.resume()
+
+    REG.add_module(PauseWindow)
+    cfg = robot_config_from_dict({"modules": {"driver": {"use": "kinematic"}, "odometer": {"use": "midpoint"},
+                                              "odometry_corrector": {"use": "pause_window"}}}, REG)
+    result, lines, runner = run(tmp_path, "root:\n  drive: {distance_cm: 20}\n", cfg=cfg)
+    assert result.status == "SUCCESS" and abs(result.pose_true["y_cm"] - 20) < 0.5
+    log = runner.robot.driver.log
+    assert all(s["left"] == 0 for t, s in log if 0.2 + 1e-9 < t < 0.6 - 1e-9)

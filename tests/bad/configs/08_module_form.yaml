@@ -1,0 +1,4 @@
+# expect: 4:13 odometer: give the implementation as 'odometer: {use: NAME, ...settings}'
+modules:
+  driver: {use: sim}
+  odometer: [midpoint]
