@@ -38,7 +38,6 @@ CONTROL_PORTS = (
     Port("tick_hz", "float", 25.0, "Hz", "behaviour-tree tick rate (a divisor of the control rate)",
          min=0.1, max=1000.0),
     Port("max_time_s", "float", 900.0, "s", "a run that has not finished by then fails", min=0.0),
-    Port("trace_every", "int", 1, "cycles", "pose samples in the trace every N control cycles", min=1),
 )
 
 SERVICE_PORT = Port("rate_hz", "float", 0.0, "Hz", "service update rate; 0 = every control cycle",
@@ -50,7 +49,6 @@ class Control:
     period_s: float = 0.02
     tick_hz: float = 25.0
     max_time_s: float = 900.0
-    trace_every: int = 1
 
     @property
     def tick_every(self) -> int:

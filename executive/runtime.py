@@ -125,6 +125,7 @@ class Runner:
         cycle = ticks = 0
         old_handlers = _install_signal_handlers()
         driver = robot.driver
+        applied: dict = {}
         try:
             trace.write({"type": "start", "version": 1, "mission": self.mission.name, "robot": cfg.name,
                          "seed": self.seed, "period_s": period, "tick_every": tick_every,
@@ -137,7 +138,6 @@ class Runner:
                 robot.module("link").deliver(self.instructions)
             trace.write({"type": "event", "t": 0.0, "kind": "blackboard", "values": initial})
             tree.setup(robot=robot)
-            trace_every = cfg.control.trace_every
             has_odometer = robot.has("odometer")
             while True:
                 frame = driver.read()
@@ -152,7 +152,8 @@ class Runner:
                     status, reason = Status.FAILURE, self.stop_reason
                     break
                 if robot.paused:
-                    driver.command(_ZERO)
+                    if applied != _ZERO:
+                        driver.command(_ZERO)
                 elif cycle % tick_every == 0:
                     tree.tick()
                     ticks += 1
@@ -166,20 +167,30 @@ class Runner:
                         line["bb"] = bb
                     est = robot.pose if has_odometer else None
                     truth = driver.true_pose()
+                    # the trace's poses are also the picture's path: one sample per tick
                     if est is not None:
-                        line["est"] = [est.x_cm, est.y_cm, est.theta_deg]
+                        e = [round(est.x_cm, 4), round(est.y_cm, 4), round(est.theta_deg, 4)]
+                        line["est"] = e
+                        history["est"].append([now, *e])
                     if truth is not None:
-                        line["true"] = [truth.x_cm, truth.y_cm, truth.theta_deg]
+                        tr = [round(truth.x_cm, 4), round(truth.y_cm, 4), round(truth.theta_deg, 4)]
+                        line["true"] = tr
+                        history["true"].append([now, *tr])
                     for ev in driver.drain_events():
                         trace.write({"type": "event", "t": now, **ev})
-                    trace.write(line)
+                    trace.write_plain(line) if "bb" not in line else trace.write(line)
                     if status != Status.RUNNING:
                         reason = _reason(root, status)
                         break
-                if cycle % trace_every == 0:
-                    _sample(history, now, robot if has_odometer else None, driver)
                 if not robot.paused:
-                    driver.command(robot.commands)
+                    # only what changed: a motor not named keeps its last command
+                    cmds = robot.commands
+                    changed = {m: v for m, v in cmds.items() if applied.get(m) != v}
+                    if changed:
+                        driver.command(changed)
+                        applied.update(changed)
+                else:
+                    applied = dict(_ZERO)
                 driver.advance(period)
                 clock.advance(period)
                 cycle += 1

@@ -55,6 +55,14 @@ class Trace:
         self.stream.flush()
         self.lines += 1
 
+    def write_plain(self, obj: dict) -> None:
+        """A line whose values are already JSON-ready (the hot path: one per tick)."""
+        if self.stream is None:
+            return
+        self.stream.write(json.dumps(obj, separators=(",", ":")) + "\n")
+        self.stream.flush()
+        self.lines += 1
+
     def close(self) -> None:
         if self.stream is not None and not self.stream.closed:
             self.stream.close()

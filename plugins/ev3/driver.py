@@ -24,10 +24,10 @@ import os
 import socket
 import time
 
-from executive.driver import MOTORS, Driver
-from executive.errors import DriverError
-from executive.ports import Port, PortError, validate_values
-from executive.robot import SensorFrame
+from executive import MOTORS, Driver
+from executive import DriverError
+from executive import Port, PortError, validate_values
+from executive import SensorFrame
 
 from .brick_agent import (DEFAULT_PORT, MOTOR_ROLES, DeviceError, Ev3Devices, LineBuffer,
                           ProtocolError, encode_message)

@@ -1,0 +1,131 @@
+"""The `sim` driver: the control loop's robot, played by a pymunk World.
+
+The driver owns the simulated clock (SIMULATED = True): the loop calls
+`advance(dt)` once per control cycle. Its settings are the field file, the
+seed and every SimModel setting (see world.py for the model).
+"""
+from __future__ import annotations
+
+import dataclasses
+import os
+from pathlib import Path
+
+from executive import MOTORS, Driver
+from executive import DriverError
+from executive.geometry import Pose
+from executive import Port, validate_values
+from executive import Geometry, SensorFrame
+
+from .field import Field, load_field
+from .world import SimModel, World
+
+REPO_ROOT = Path(__file__).resolve().parents[2]
+DEFAULT_FIELD = "missions/fields/default.yaml"
+
+
+def _model_ports() -> tuple[Port, ...]:
+    """One port per SimModel setting, with its default, unit and description."""
+    ports = []
+    for f in dataclasses.fields(SimModel):
+        meta = f.metadata
+        ports.append(Port(f.name, f.type, f.default, meta.get("unit", ""), meta.get("description", ""),
+                          min=meta.get("min"), max=meta.get("max"), allow_ref=False))
+    return tuple(ports)
+
+
+def resolve_field_path(path: str) -> str:
+    """A field file path as given: absolute, else relative to the working
+    directory, else relative to the repository (where missions/ lives)."""
+    p = Path(path).expanduser()
+    if p.is_absolute() or p.exists():
+        return str(p)
+    in_repo = REPO_ROOT / p
+    return str(in_repo) if in_repo.exists() else str(p)
+
+
+class SimDriver(Driver):
+    ROLE = "driver"
+    NAME = "sim"
+    DESCRIPTION = "pymunk simulation of the field and the robot (motors, ultrasonic, colour, launcher)"
+    SIMULATED = True
+    PORTS = (
+        Port("field", "str", DEFAULT_FIELD, "", "field file (missions/fields/*.yaml); a relative path is "
+             "looked up in the working directory, then in the repository", allow_ref=False),
+        Port("seed", "int", 1, "", "seed of every random draw of the world (start pose, noise, slip, shots)",
+             allow_ref=False),
+    ) + _model_ports()
+
+    def __init__(self, **settings):
+        super().__init__(**validate_values(self.PORTS, settings, "driver sim"))
+        self.geometry = Geometry()
+        self.field: Field | None = None
+        self.world: World | None = None
+
+    def bind(self, robot) -> None:
+        super().bind(robot)
+        self.geometry = robot.geometry
+
+    def model(self) -> SimModel:
+        names = {f.name for f in dataclasses.fields(SimModel)}
+        return SimModel(**{k: v for k, v in self.settings.items() if k in names})
+
+    def start(self) -> None:
+        self.field = load_field(resolve_field_path(self.settings["field"]))
+        self.world = World(self.field, self.geometry, self.model(), seed=self.settings["seed"])
+
+    def _w(self) -> World:
+        if self.world is None:
+            raise DriverError("driver sim: start() was not called")
+        return self.world
+
+    def read(self) -> SensorFrame:
+        w = self._w()
+        return SensorFrame(t=w.time, tacho_deg=w.tacho_counts(),
+                           ultrasonic_cm=float(w.ultrasonic_cm()),
+                           colour={"left": w.colour("left"), "right": w.colour("right")})
+
+    def command(self, speeds: dict[str, float]) -> None:
+        w = self._w()
+        for motor, dps in speeds.items():
+            if motor not in MOTORS:
+                raise DriverError(f"driver sim: no motor '{motor}' (motors: {', '.join(MOTORS)})")
+            w.set_motor_speed(motor, dps)
+
+    def advance(self, dt: float) -> None:
+        self._w().step(dt)
+
+    def stop_all(self) -> None:
+        if self.world is not None:
+            for motor in MOTORS:
+                self.world.set_motor_speed(motor, 0.0)
+
+    def true_pose(self) -> Pose | None:
+        return self.world.true_pose() if self.world is not None else None
+
+    def drain_events(self) -> list[dict]:
+        return self.world.drain_events() if self.world is not None else []
+
+    def stats(self) -> dict:
+        return self.world.stats() if self.world is not None else {"shots": 0, "hits": 0, "collisions": 0}
+
+    def map_hints(self) -> dict:
+        f = self.field or load_field(resolve_field_path(self.settings["field"]))
+        return {"start_corner": f.start_corner, "field_size": list(f.size_tiles),
+                "targets": [list(t.center_tiles) for t in f.targets], "balls": self.settings["balls"]}
+
+    def write_outputs(self, out_dir: str, history: dict) -> list[str]:
+        from .plot import plot_trajectory   # matplotlib only when a picture is asked for
+
+        if self.field is None:
+            return []
+        history = dict(history)
+        if self.world is not None:
+            history.setdefault("shots", self.world.shots)
+            history.setdefault("collisions", self.world.collisions)
+        os.makedirs(out_dir, exist_ok=True)
+        path = os.path.join(out_dir, "trajectory.png")
+        plot_trajectory(path, self.field, history)
+        return [path]
+
+    def reset(self) -> None:
+        self.world = None

@@ -1,0 +1,395 @@
+"""Field files: the simulated playing field (walls, gridlines, obstacles, targets).
+
+Format (positions in tiles, floats allowed; sizes in centimetres)::
+
+    description: "optional free text"
+    field:
+      size_tiles: [12, 12]        # whole tiles [nx, ny]; default 12 x 12
+      tile_cm: 30.48              # tile side T
+      gridline_width_cm: 1.0      # gridlines at x = k*T, y = k*T, k = 1..N-1
+      start_corner: 0             # 0 lower-left, 1 lower-right, 2 upper-right, 3 upper-left
+      start: {random: true, error_cm: 2.0}
+      # or  start: {pose: [x_tiles, y_tiles, theta_deg], error_cm: 0.0}
+      obstacles:
+        - box: {center: [5.5, 4.5], size_cm: [20, 20], angle_deg: 0}
+        - cylinder: {center: [8, 8], radius_cm: 6}
+      targets:
+        - {center: [10.5, 10.5], radius_cm: 15}
+
+Every key is optional except each obstacle's / target's `center` and a
+cylinder's `radius_cm`. A box's `size_cm` is [along x, along y] before it is
+turned by `angle_deg`, clockwise positive like headings (SPEC §2).
+
+Start pose (`draw_start_pose`):
+  * `random: true` (the default): the robot's axle centre is put on the start
+    corner tile's diagonal, the one running from the field corner into the
+    field, at a fraction s of the tile drawn uniformly from [s_lo, 0.7] where
+    s_lo = max(0.3, clearance / T) keeps the robot's body clear of the two
+    corner walls whatever its heading; the heading is uniform in [0, 360).
+  * `pose: [x, y, theta]`: that pose (x, y in tiles, field frame; theta in
+    degrees, SPEC §2 heading).
+  * In both cases a placement error is added: a Gaussian of σ = `error_cm`
+    on each of x and y (default 2.0 cm with `random`, 0 with `pose`). A
+    random start is then held `clearance` away from the corner walls.
+  All draws come from the generator the caller passes (the run's seeded one).
+
+`load_field(path)` checks the whole file and raises `SourceErrors` with every
+problem found, each at FILE:LINE:COL of the offending key or value;
+`check_field_file(path)` returns that list instead (for `istallion validate`).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from executive import SourceError, SourceErrors
+from executive.geometry import Pose, TILE_CM, corner_transform, wrap360
+from executive import Port, check_mapping, did_you_mean
+from executive import Where, load_file, plain, where_item, where_key, where_of, where_value
+
+# The diagonal fractions a random start is drawn between (of one tile).
+START_DIAGONAL_LO = 0.3
+START_DIAGONAL_HI = 0.7
+DEFAULT_RANDOM_ERROR_CM = 2.0
+
+
+@dataclass(frozen=True)
+class Box:
+    center_tiles: tuple[float, float]
+    center_cm: tuple[float, float]
+    size_cm: tuple[float, float]      # along x, along y before turning
+    angle_deg: float = 0.0            # clockwise positive
+
+    def corners_cm(self) -> list[tuple[float, float]]:
+        """The four corners in the field frame, counter-clockwise."""
+        hx, hy = self.size_cm[0] / 2.0, self.size_cm[1] / 2.0
+        a = math.radians(self.angle_deg)
+        c, s = math.cos(a), math.sin(a)
+        cx, cy = self.center_cm
+        # clockwise turn by a: (x, y) -> (x cos a + y sin a, -x sin a + y cos a)
+        return [(cx + x * c + y * s, cy - x * s + y * c)
+                for x, y in ((-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy))]
+
+    def extent_cm(self) -> tuple[float, float, float, float]:
+        xs, ys = zip(*self.corners_cm())
+        return min(xs), min(ys), max(xs), max(ys)
+
+
+@dataclass(frozen=True)
+class Cylinder:
+    center_tiles: tuple[float, float]
+    center_cm: tuple[float, float]
+    radius_cm: float
+
+    def extent_cm(self) -> tuple[float, float, float, float]:
+        (x, y), r = self.center_cm, self.radius_cm
+        return x - r, y - r, x + r, y + r
+
+
+@dataclass(frozen=True)
+class Target:
+    center_tiles: tuple[float, float]
+    center_cm: tuple[float, float]
+    radius_cm: float
+
+
+@dataclass(frozen=True)
+class Field:
+    path: str
+    size_tiles: tuple[int, int] = (12, 12)
+    tile_cm: float = TILE_CM
+    gridline_width_cm: float = 1.0
+    start_corner: int = 0
+    start_random: bool = True
+    start_pose_tiles: tuple[float, float, float] | None = None  # x, y tiles; theta deg
+    start_error_cm: float = DEFAULT_RANDOM_ERROR_CM
+    obstacles: tuple = ()       # Box | Cylinder
+    targets: tuple = ()         # Target
+    description: str = ""
+
+    @property
+    def width_cm(self) -> float:
+        return self.size_tiles[0] * self.tile_cm
+
+    @property
+    def height_cm(self) -> float:
+        return self.size_tiles[1] * self.tile_cm
+
+    def gridlines_x_cm(self) -> tuple[float, ...]:
+        """Positions of the vertical gridlines (x = k*T, k = 1..nx-1)."""
+        return tuple(k * self.tile_cm for k in range(1, self.size_tiles[0]))
+
+    def gridlines_y_cm(self) -> tuple[float, ...]:
+        return tuple(k * self.tile_cm for k in range(1, self.size_tiles[1]))
+
+
+def draw_start_pose(field: Field, rng, clearance_cm: float = 0.0) -> Pose:
+    """The robot's true start pose, drawn with `rng` (a numpy Generator).
+
+    `clearance_cm`: how far the axle centre must stay from the corner walls
+    for the body to fit at any heading (its circumscribed radius plus a margin).
+    """
+    T = field.tile_cm
+    if field.start_random:
+        s_lo = min(max(START_DIAGONAL_LO, clearance_cm / T), START_DIAGONAL_HI)
+        u = rng.uniform(s_lo, START_DIAGONAL_HI) * T
+        heading = rng.uniform(0.0, 360.0)
+        ex, ey = rng.normal(0.0, 1.0, 2) * field.start_error_cm
+        # corner-local: the corner's walls are the x=0 and y=0 lines
+        lx, ly = max(u + ex, clearance_cm), max(u + ey, clearance_cm)
+        to_field = corner_transform(field.start_corner, field.size_tiles, T)
+        p = to_field(Pose(lx, ly, 0.0))
+        return Pose(float(p.x_cm), float(p.y_cm), wrap360(float(heading)))
+    x_t, y_t, theta = field.start_pose_tiles
+    ex, ey = rng.normal(0.0, 1.0, 2) * field.start_error_cm
+    return Pose(float(x_t * T + ex), float(y_t * T + ey), wrap360(theta))
+
+
+# --- loading and checking -------------------------------------------------
+
+TOP_PORTS = (
+    Port("field", "dict", description="the field (see plugins/sim/README.md)", allow_ref=False),
+    Port("description", "str", "", description="free text", allow_ref=False),
+)
+
+FIELD_PORTS = (
+    Port("size_tiles", "list", [12, 12], "tiles", "field size [nx, ny], whole tiles", allow_ref=False),
+    Port("tile_cm", "float", TILE_CM, "cm", "tile side T", allow_ref=False),
+    Port("gridline_width_cm", "float", 1.0, "cm", "width of the dark gridlines", min=0.0, allow_ref=False),
+    Port("start_corner", "int", 0, "", "0 lower-left, 1 lower-right, 2 upper-right, 3 upper-left",
+         min=0, max=3, allow_ref=False),
+    Port("start", "dict", {}, "", "{random: true, error_cm} or {pose: [x, y, theta], error_cm}",
+         allow_ref=False),
+    Port("obstacles", "list", [], "", "list of {box: ...} / {cylinder: ...}", allow_ref=False),
+    Port("targets", "list", [], "", "list of {center, radius_cm}", allow_ref=False),
+)
+
+START_PORTS = (
+    Port("random", "bool", None, "", "random pose on the start corner tile's diagonal", allow_ref=False),
+    Port("pose", "list", None, "tiles, tiles, deg", "[x, y, theta]: a given start pose", allow_ref=False),
+    Port("error_cm", "float", None, "cm", "σ of the placement error on x and y "
+         f"(default {DEFAULT_RANDOM_ERROR_CM} with random, 0 with pose)", min=0.0, allow_ref=False),
+)
+
+BOX_PORTS = (
+    Port("center", "point", unit="tiles", description="box centre", allow_ref=False),
+    Port("size_cm", "list", unit="cm", description="[along x, along y]", allow_ref=False),
+    Port("angle_deg", "float", 0.0, "deg", "turn, clockwise positive", allow_ref=False),
+)
+
+CYLINDER_PORTS = (
+    Port("center", "point", unit="tiles", description="cylinder centre", allow_ref=False),
+    Port("radius_cm", "float", unit="cm", description="radius", allow_ref=False),
+)
+
+TARGET_PORTS = (
+    Port("center", "point", unit="tiles", description="target centre", allow_ref=False),
+    Port("radius_cm", "float", 15.0, "cm", "a ball landing within this distance is a hit", allow_ref=False),
+)
+
+OBSTACLE_KINDS = {"box": BOX_PORTS, "cylinder": CYLINDER_PORTS}
+
+# Obstacles may touch the walls; this much overlap counts as touching.
+_TOUCH_CM = 1e-6
+
+
+class _Checker:
+    """Collects every problem of one field file."""
+
+    def __init__(self, path: str):
+        self.path = path
+        self.errors: list[SourceError] = []
+
+    def err(self, where: Where, message: str) -> None:
+        self.errors.append(where.error(message))
+
+    def mapping(self, node, ports, what: str, where: Where):
+        checked = check_mapping(node, ports, self.path, what, where=where)
+        self.errors.extend(checked.errors)
+        return checked.values
+
+    def positive(self, mapping, key: str, value, what: str) -> bool:
+        if value is not None and value <= 0:
+            self.err(where_value(mapping, key, self.path), f"{what}: '{key}' must be > 0, got {value}")
+            return False
+        return True
+
+    def numbers(self, mapping, key: str, n: int, what: str, *, integer: bool = False,
+                positive: bool = False):
+        """A list of n numbers at mapping[key]; each bad item pointed at."""
+        seq = mapping[key]
+        values = plain(seq)
+        kind = "whole numbers" if integer else "numbers"
+        if not isinstance(values, list) or len(values) != n:
+            self.err(where_value(mapping, key, self.path),
+                     f"{what}: '{key}' must be a list of {n} {kind}, got {_show(values)}")
+            return None
+        ok = True
+        for i, v in enumerate(values):
+            bad = (isinstance(v, bool) or not isinstance(v, (int, float))
+                   or (integer and not float(v).is_integer()) or not math.isfinite(v))
+            if bad:
+                self.err(where_item(seq, i, self.path),
+                         f"{what}: '{key}[{i}]' must be a {'whole ' if integer else ''}number, got {_show(v)}")
+                ok = False
+            elif positive and v <= 0:
+                self.err(where_item(seq, i, self.path), f"{what}: '{key}[{i}]' must be > 0, got {v}")
+                ok = False
+        if not ok:
+            return None
+        return tuple(int(v) for v in values) if integer else tuple(float(v) for v in values)
+
+
+def _show(value) -> str:
+    if isinstance(value, dict):
+        return "a mapping"
+    if isinstance(value, list):
+        return f"a list of {len(value)}"
+    return repr(value)
+
+
+def _parse(doc, path: str) -> tuple[Field | None, list[SourceError]]:
+    ck = _Checker(path)
+    top = ck.mapping(doc, TOP_PORTS, "field file", where_of(doc, path))
+    if "field" not in top:          # not a mapping, or no usable 'field:' (reported)
+        return None, sorted(ck.errors, key=lambda e: (e.line, e.col))
+    fnode = doc["field"]
+    f = ck.mapping(fnode, FIELD_PORTS, "field", where_value(doc, "field", path))
+
+    size = (12, 12)
+    if "size_tiles" in fnode and "size_tiles" in f:
+        size = ck.numbers(fnode, "size_tiles", 2, "field", integer=True, positive=True)
+    tile = f.get("tile_cm", TILE_CM)
+    if "tile_cm" in fnode and "tile_cm" in f and not ck.positive(fnode, "tile_cm", tile, "field"):
+        tile = None
+    width = f.get("gridline_width_cm", 1.0)
+    if tile and "gridline_width_cm" in f and width >= tile:
+        ck.err(where_value(fnode, "gridline_width_cm", path),
+               f"field: 'gridline_width_cm' must be smaller than the tile ({tile} cm), got {width}")
+    corner = f.get("start_corner", 0)
+
+    def inside(node, key: str, what: str, point) -> bool:
+        """A point in tiles strictly inside the field (when its size is known)."""
+        if size is None or point is None:
+            return True
+        x, y = point
+        if not (0.0 < x < size[0] and 0.0 < y < size[1]):
+            ck.err(where_value(node, key, path),
+                   f"{what}: '{key}' {list(point)} is outside the field (0..{size[0]} x 0..{size[1]} tiles)")
+            return False
+        return True
+
+    # start ---------------------------------------------------------------
+    start_random, start_pose, start_error = True, None, DEFAULT_RANDOM_ERROR_CM
+    snode = fnode.get("start") if "start" in f else None
+    if snode is not None:
+        s = ck.mapping(snode, START_PORTS, "field.start", where_value(fnode, "start", path))
+        if "pose" in snode and "pose" in s:
+            start_pose = ck.numbers(snode, "pose", 3, "field.start")
+            if start_pose is not None:
+                inside(snode, "pose", "field.start", start_pose[:2])
+        if s.get("random") is True and "pose" in snode:
+            ck.err(where_key(snode, "random", path),
+                   "field.start: give either 'random: true' or 'pose', not both")
+        elif s.get("random") is False and "pose" not in snode:
+            ck.err(where_value(snode, "random", path),
+                   "field.start: 'random: false' needs a 'pose: [x, y, theta]'")
+        start_random = "pose" not in snode
+        default_error = DEFAULT_RANDOM_ERROR_CM if start_random else 0.0
+        start_error = s.get("error_cm") if s.get("error_cm") is not None else default_error
+
+    # obstacles -----------------------------------------------------------
+    obstacles = []
+    onode = fnode.get("obstacles") if "obstacles" in f else None
+    for i, item in enumerate(onode or []):
+        iw = where_item(onode, i, path)
+        what = f"field.obstacles[{i}]"
+        if not isinstance(item, dict) or len(item) != 1:
+            ck.err(iw, f"{what}: must be one of {{box: ...}} or {{cylinder: ...}}, got {_show(plain(item))}")
+            continue
+        kind = next(iter(item))
+        if kind not in OBSTACLE_KINDS:
+            ck.err(where_key(item, kind, path), f"{what}: unknown obstacle '{kind}'"
+                   f"{did_you_mean(str(kind), OBSTACLE_KINDS)} (known: box, cylinder)")
+            continue
+        body = item[kind]
+        before = len(ck.errors)
+        v = ck.mapping(body, OBSTACLE_KINDS[kind], f"{what}.{kind}", where_value(item, kind, path))
+        if len(ck.errors) > before or not isinstance(body, dict):
+            continue
+        center = v["center"]
+        where_kind = where_key(item, kind, path)
+        if kind == "box":
+            dims = ck.numbers(body, "size_cm", 2, f"{what}.box", positive=True)
+        else:
+            dims = v["radius_cm"] if ck.positive(body, "radius_cm", v["radius_cm"], f"{what}.cylinder") else None
+        if not inside(body, "center", f"{what}.{kind}", center) or dims is None or tile is None:
+            continue
+        ccm = (center[0] * tile, center[1] * tile)
+        ob = Box(center, ccm, dims, v["angle_deg"]) if kind == "box" else Cylinder(center, ccm, dims)
+        if size is not None:
+            x0, y0, x1, y1 = ob.extent_cm()
+            if (x0 < -_TOUCH_CM or y0 < -_TOUCH_CM or x1 > size[0] * tile + _TOUCH_CM
+                    or y1 > size[1] * tile + _TOUCH_CM):
+                ck.err(where_kind, f"{what}: the {kind} reaches outside the field walls")
+                continue
+            if start_random and _overlaps_start_tile(ob, corner, size, tile):
+                ck.err(where_kind, f"{what}: the {kind} overlaps the start corner tile of corner "
+                       f"{corner}, where the robot is placed")
+                continue
+        obstacles.append(ob)
+
+    # targets ---------------------------------------------------------------
+    targets = []
+    tnode = fnode.get("targets") if "targets" in f else None
+    for i, item in enumerate(tnode or []):
+        what = f"field.targets[{i}]"
+        before = len(ck.errors)
+        v = ck.mapping(item, TARGET_PORTS, what, where_item(tnode, i, path))
+        if len(ck.errors) > before:
+            continue
+        if not ck.positive(item, "radius_cm", v["radius_cm"], what):
+            continue
+        if not inside(item, "center", what, v["center"]) or tile is None:
+            continue
+        c = v["center"]
+        targets.append(Target(c, (c[0] * tile, c[1] * tile), v["radius_cm"]))
+
+    if ck.errors:
+        return None, sorted(ck.errors, key=lambda e: (e.line, e.col))
+    return Field(path=path, size_tiles=size, tile_cm=tile, gridline_width_cm=width,
+                 start_corner=corner, start_random=start_random,
+                 start_pose_tiles=None if start_random else start_pose,
+                 start_error_cm=start_error, obstacles=tuple(obstacles), targets=tuple(targets),
+                 description=top.get("description", "")), []
+
+
+def _overlaps_start_tile(ob, corner: int, size, tile: float) -> bool:
+    """Whether the obstacle's bounding box enters the start corner's tile."""
+    to_field = corner_transform(corner, size, tile)
+    a, b = to_field(Pose(0.0, 0.0)), to_field(Pose(tile, tile))
+    tx0, tx1 = sorted((a.x_cm, b.x_cm))
+    ty0, ty1 = sorted((a.y_cm, b.y_cm))
+    x0, y0, x1, y1 = ob.extent_cm()
+    return x0 < tx1 and x1 > tx0 and y0 < ty1 and y1 > ty0
+
+
+def check_field_file(path: str) -> list[SourceError]:
+    """Every problem of a field file (empty when it is valid)."""
+    try:
+        doc = load_file(path)
+    except SourceError as exc:
+        return [exc]
+    return _parse(doc, path)[1]
+
+
+def load_field(path: str) -> Field:
+    """The field of a file; SourceErrors with every problem when it is not valid."""
+    try:
+        doc = load_file(path)
+    except SourceError as exc:
+        raise SourceErrors([exc]) from None
+    field, errors = _parse(doc, path)
+    if errors:
+        raise SourceErrors(errors)
+    return field

@@ -1,0 +1,692 @@
+"""The simulated world: a pymunk 2-D top view of the field and the robot.
+
+Pure simulation: no executive clock, no py_trees, no I/O. Units are the
+project's (cm, s, degrees; pymunk masses in kg, so forces in kg·cm/s²).
+Field frame and headings as SPEC §2; pymunk's body angle φ is the usual
+counter-clockwise angle from +x, so φ = 90° − θ.
+
+Model (defaults in `SimModel`, SPEC §4):
+
+* Robot: a dynamic box (body_length_cm × body_width_cm, mass_kg) centred on
+  the axle; two wheels at ±wheelbase/2 across it. Each wheel grips the floor
+  through a pymunk PivotJoint to a kinematic "track" body whose velocity is
+  the velocity the wheel's contact point would have if it rolled without
+  slipping. The joint has max_bias 0 (velocity only) and max_force μ·m·g/2,
+  the wheel's friction circle: it gives the longitudinal traction and the
+  lateral grip together, and when the robot is pushed against a wall the
+  joint saturates, the wheel slips and the robot stops at the wall while the
+  motor (and its tachometer) keeps turning. Targets use the mid-sub-step
+  heading, so an arc is integrated with the midpoint rule. Chipmunk moves a
+  body with the velocity it solved in the previous step, so the targets set
+  in a sub-step are the wheels' mean speeds over the next one, and a command
+  change in between is added to the body's velocity: in free motion the
+  ground follows the tachometers exactly, whatever the sub-step.
+* Time: `step(dt)` runs whole sub-steps of 1/physics_hz (100 Hz by default;
+  the kinematics above do not depend on it, contacts get firmer with more);
+  the physics lags the asked time by less than one sub-step. While nothing
+  moves and nothing is commanded, the physics is skipped.
+* Motors: speed commands (°/s) followed with an acceleration limit and a
+  speed limit; the shaft angle integrates the speed, the tachometer is
+  floor(shaft angle) in whole degrees. The tachometer counts the motor, not
+  the ground.
+* Systematic errors: the true wheel diameters are the nominal one times
+  left/right_diameter_factor; the true wheelbase is nominal × wheelbase_factor.
+* Random slip: every slip_period_s each wheel's rim speed is multiplied by
+  (1 − |N(0, slip_sigma)|) (a fresh draw per wheel; slip_period_s 0 draws
+  every sub-step). The mean loss is slip_sigma·√(2/π) of the travel.
+* Ultrasonic: us_rays rays over ±us_cone_deg from the sensor
+  (geometry.ultrasonic_offset_cm ahead of the axle), against walls and
+  obstacles only; the nearest hit is the true distance. A sample is, with
+  probability us_valid_fraction, round(true + N(0, us_sigma_cm)) clamped to
+  [us_min_cm, us_max_cm] (a true distance beyond us_max_cm reads us_max_cm),
+  else us_max_cm (255). A new sample is taken when us_period_s has elapsed
+  since the last one, at the moment it is asked for; otherwise the previous
+  value is returned.
+* Colour: two sensors colour_behind_cm behind the axle, ±separation/2 to the
+  sides. Reflected light = floor + (line − floor)·f + N(0, colour_sigma),
+  rounded and clamped to 0..100, where f is the fraction of a circular
+  footprint (colour_footprint_cm radius) on a gridline; near a crossing the
+  two line fractions combine as fx + fy − fx·fy. Sample period as above.
+* Launcher (m1, m2 shaft angles relative to their start angles, "rest"):
+  m2 at ≥ +cock_deg cocks the bow; the string is still wound until m2 is back
+  at ≤ cock_deg/4 (the design's "reverse M2"). m1 at ≤ −load_deg pushes a
+  ball from the magazine into the bow; m1 at ≥ +fire_deg trips the trigger.
+  Each m1 action happens once per excursion: m1 must come back past half the
+  threshold toward rest before it can happen again. A trip with the bow
+  cocked, the string free and a ball loaded fires: the ball leaves the axle
+  centre along heading + N(0, angle σ) and lands range + N(0, range σ) away
+  (stopped at the first wall or obstacle on the way when launcher_blocked);
+  it hits when it lands within a target's radius.
+* Collisions: a contact start between the robot and a wall or obstacle is
+  recorded unless the robot let go of that shape less than
+  collision_debounce_s before (a robot pushing against a wall chatters).
+
+Randomness: one seed; numpy's SeedSequence spawns an independent stream per
+noise source (start pose, slip, ultrasonic, colour, launcher), so sampling a
+sensor more or less often changes neither the start pose nor the slip.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field as dc_field
+from functools import partial
+
+import numpy as np
+import pymunk
+
+from executive.geometry import Pose, advance, wrap360
+from executive import Geometry
+
+from .field import Box, Field, draw_start_pose
+
+try:  # the raw Chipmunk query (5x cheaper than Space.segment_query_first)
+    from pymunk._chipmunk_cffi import ffi as _ffi, lib as _lib
+except ImportError:  # pragma: no cover - other pymunk builds
+    _ffi = _lib = None
+
+G_CM_S2 = 981.0
+MOTORS = ("left", "right", "m1", "m2")
+_LEFT, _RIGHT, _M1, _M2 = range(4)
+SIDES = ("left", "right")
+
+_ROBOT_TYPE, _STATIC_TYPE = 1, 2
+_ROBOT_CAT, _STATIC_CAT = 0b01, 0b10
+_WALL_THICKNESS_CM = 5.0     # thick walls: nothing tunnels through in one sub-step
+_EPS_T = 1e-9
+
+
+def _setting(default, unit: str = "", description: str = "", min=None, max=None):
+    return dc_field(default=default, metadata={"unit": unit, "description": description,
+                                               "min": min, "max": max})
+
+
+@dataclass(frozen=True)
+class SimModel:
+    """Every setting of the simulated robot and its sensors (SPEC §4 defaults)."""
+
+    physics_hz: float = _setting(100.0, "Hz", "physics sub-steps per second", min=20.0, max=10000.0)
+    body_length_cm: float = _setting(18.0, "cm", "robot body along its heading (centred on the axle)", min=1.0)
+    body_width_cm: float = _setting(16.0, "cm", "robot body across", min=1.0)
+    mass_kg: float = _setting(0.7, "kg", "robot mass", min=0.01)
+    wheel_friction: float = _setting(0.8, "", "tyre/floor friction coefficient μ (grip limit μ·m·g/2 per wheel)",
+                                     min=0.0)
+    left_diameter_factor: float = _setting(1.0, "", "true left wheel diameter / nominal", min=0.5, max=1.5)
+    right_diameter_factor: float = _setting(1.0, "", "true right wheel diameter / nominal", min=0.5, max=1.5)
+    wheelbase_factor: float = _setting(1.0, "", "true wheelbase / nominal", min=0.5, max=1.5)
+    slip_sigma: float = _setting(0.005, "", "σ of the random fraction of wheel travel lost to slip "
+                                 "(loss = abs(N(0, σ)))", min=0.0, max=0.5)
+    slip_period_s: float = _setting(0.1, "s", "how often the slip of each wheel is drawn anew "
+                                    "(0: every sub-step)", min=0.0)
+    drive_max_dps: float = _setting(1050.0, "deg/s", "drive (EV3 large) motor speed limit", min=1.0)
+    drive_accel_dps2: float = _setting(10000.0, "deg/s^2", "drive motor acceleration limit", min=1.0)
+    launcher_max_dps: float = _setting(1560.0, "deg/s", "launcher (EV3 medium) motor speed limit", min=1.0)
+    launcher_accel_dps2: float = _setting(20000.0, "deg/s^2", "launcher motor acceleration limit", min=1.0)
+    us_cone_deg: float = _setting(15.0, "deg", "ultrasonic cone half-angle", min=0.0, max=89.0)
+    us_rays: int = _setting(7, "", "rays cast across the ultrasonic cone", min=1, max=101)
+    us_min_cm: float = _setting(3.0, "cm", "ultrasonic minimum reading", min=0.0)
+    us_max_cm: float = _setting(255.0, "cm", "ultrasonic maximum reading (also the no-echo value)", min=1.0)
+    us_sigma_cm: float = _setting(0.5, "cm", "σ of a true ultrasonic reading", min=0.0)
+    us_valid_fraction: float = _setting(2.0 / 3.0, "", "fraction of readings that see the true distance "
+                                        "(the rest read us_max_cm)", min=0.0, max=1.0)
+    us_period_s: float = _setting(0.02, "s", "ultrasonic sample period", min=0.0)
+    colour_floor: float = _setting(50.0, "%", "reflected light of the floor", min=0.0, max=100.0)
+    colour_line: float = _setting(15.0, "%", "reflected light of a gridline", min=0.0, max=100.0)
+    colour_sigma: float = _setting(3.0, "%", "σ of the reflected light noise", min=0.0)
+    colour_footprint_cm: float = _setting(0.4, "cm", "radius of the patch a colour sensor sees", min=0.0)
+    colour_period_s: float = _setting(0.01, "s", "colour sensor sample period", min=0.0)
+    balls: int = _setting(5, "", "balls in the magazine at the start", min=0)
+    launcher_cock_deg: float = _setting(360.0, "deg", "m2 rotation that cocks the bow", min=1.0)
+    launcher_load_deg: float = _setting(120.0, "deg", "m1 counter-clockwise rotation that loads a ball", min=1.0)
+    launcher_fire_deg: float = _setting(90.0, "deg", "m1 clockwise rotation that trips the trigger", min=1.0)
+    launcher_range_cm: float = _setting(150.0, "cm", "mean distance a ball flies", min=0.0)
+    launcher_range_sigma_cm: float = _setting(3.0, "cm", "σ of the flight distance", min=0.0)
+    launcher_angle_sigma_deg: float = _setting(1.0, "deg", "σ of the flight direction about the heading", min=0.0)
+    launcher_blocked: bool = _setting(True, "", "a ball stops at the first wall or obstacle on its way")
+    collision_debounce_s: float = _setting(0.1, "s", "a new touch of the same shape within this time "
+                                           "after letting go is not a new collision", min=0.0)
+
+
+class _Draws:
+    """Standard normals and uniforms from one generator, drawn in blocks
+    (a numpy call per value would cost more than the physics)."""
+
+    BLOCK = 1024
+
+    def __init__(self, rng: np.random.Generator):
+        self.rng = rng
+        self._n, self._ni = [], 0
+        self._u, self._ui = [], 0
+
+    def normal(self) -> float:
+        if self._ni == len(self._n):
+            self._n, self._ni = self.rng.standard_normal(self.BLOCK).tolist(), 0
+        self._ni += 1
+        return self._n[self._ni - 1]
+
+    def uniform(self) -> float:
+        if self._ui == len(self._u):
+            self._u, self._ui = self.rng.random(self.BLOCK).tolist(), 0
+        self._ui += 1
+        return self._u[self._ui - 1]
+
+
+class _RayCaster:
+    """Nearest hit of a segment against the static shapes (never the robot)."""
+
+    def __init__(self, space: pymunk.Space):
+        self.space = space
+        self.filter = pymunk.ShapeFilter(categories=pymunk.ShapeFilter.ALL_CATEGORIES(), mask=_STATIC_CAT)
+        cp_space = getattr(space, "_space", None)
+        self._raw = _lib is not None and cp_space is not None
+        if self._raw:
+            self._cp_space = cp_space
+            self._info = _ffi.new("cpSegmentQueryInfo *")
+            self._cp_filter = _ffi.new("cpShapeFilter *", tuple(self.filter))[0]
+
+    def nearest(self, start: tuple[float, float], ends) -> float:
+        """Smallest hit fraction over the segments from start to each end; 1.0 when none hits."""
+        best = 1.0
+        if self._raw:
+            query, cp_space, flt, info, null = (_lib.cpSpaceSegmentQueryFirst, self._cp_space,
+                                                self._cp_filter, self._info, _ffi.NULL)
+            for end in ends:
+                if query(cp_space, start, end, 0.0, flt, info) != null and info.alpha < best:
+                    best = info.alpha
+            return best
+        for end in ends:
+            hit = self.space.segment_query_first(start, end, 0.0, self.filter)
+            if hit is not None and hit.alpha < best:
+                best = hit.alpha
+        return best
+
+    def first_shape(self, start, end):
+        info = self.space.segment_query_first(start, end, 0.0, self.filter)
+        return (info.shape, info.alpha) if info is not None else (None, 1.0)
+
+
+class _HotCalls:
+    """The Chipmunk calls of the sub-step loop, made directly when this pymunk
+    build exposes them: its property wrappers cost more than the physics
+    (pymunk 7.4: 0.7 µs per velocity set through the property, 0.2 µs direct).
+    Space.step stays pymunk's own: it manages the callbacks and locking."""
+
+    def __init__(self, body: pymunk.Body, tracks: list[pymunk.Body]):
+        if _lib is not None and all(hasattr(b, "_body") for b in (body, *tracks)):
+            cp = body._body
+            self.angle = partial(_lib.cpBodyGetAngle, cp)
+            self.angular_velocity = partial(_lib.cpBodyGetAngularVelocity, cp)
+            self.set_angular_velocity = partial(_lib.cpBodySetAngularVelocity, cp)
+            get_velocity = _lib.cpBodyGetVelocity
+
+            def velocity() -> tuple[float, float]:
+                v = get_velocity(cp)
+                return v.x, v.y
+            self.velocity = velocity
+            self.set_velocity = partial(_lib.cpBodySetVelocity, cp)
+            self.set_track_velocity = [partial(_lib.cpBodySetVelocity, t._body) for t in tracks]
+        else:  # other pymunk builds (and a test)
+            self.angle = lambda: body.angle
+            self.angular_velocity = lambda: body.angular_velocity
+            self.set_angular_velocity = partial(setattr, body, "angular_velocity")
+            self.velocity = lambda: tuple(body.velocity)
+            self.set_velocity = partial(setattr, body, "velocity")
+            self.set_track_velocity = [partial(setattr, t, "velocity") for t in tracks]
+
+
+def _strip_fraction(u: float, half_width: float, r: float) -> float:
+    """Fraction of a disc of radius r, centred u from a strip's centre line,
+    that lies on the strip |s| <= half_width."""
+    if r <= 0.0:
+        return 1.0 if abs(u) <= half_width else 0.0
+    if abs(u) >= half_width + r:
+        return 0.0
+
+    def beyond(d: float) -> float:  # area of the disc at signed distance > d from its centre
+        if d <= -r:
+            return math.pi * r * r
+        if d >= r:
+            return 0.0
+        return r * r * math.acos(d / r) - d * math.sqrt(r * r - d * d)
+
+    return (beyond(-half_width - u) - beyond(half_width - u)) / (math.pi * r * r)
+
+
+class World:
+    """The field, the robot and its sensors; advanced with `step(dt)`."""
+
+    def __init__(self, field: Field, geometry: Geometry | None = None, model: SimModel | None = None,
+                 seed: int = 1):
+        self.field = field
+        self.geometry = geometry = geometry or Geometry()
+        self.model = m = model or SimModel()
+        self.seed = seed
+        streams = [np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(5)]
+        start_rng = streams[0]
+        self._slip_draws, self._us_draws, self._colour_draws, self._launch_draws = map(_Draws, streams[1:])
+
+        self._h = 1.0 / m.physics_hz
+        self._t = 0.0                 # time asked for (sum of step dts)
+        self._frame_cache = None      # (x, y, cos φ, sin φ) of the body, valid until the next step
+        self._n_sub = 0               # sub-steps done
+        self._t_sub = 0.0             # time at the end of the current sub-step
+        self._events: list[dict] = []
+        self.shots: list[dict] = []
+        self.collisions: list[dict] = []
+
+        # true drive geometry
+        d = geometry.wheel_diameter_cm
+        self._cm_per_deg = (math.pi * d * m.left_diameter_factor / 360.0,
+                            math.pi * d * m.right_diameter_factor / 360.0)
+        self._half_base = 0.5 * geometry.wheelbase_cm * m.wheelbase_factor
+
+        # motors: commanded speed, speed, shaft angle (deg), limits
+        self._cmd = [0.0] * 4
+        self._speed = [0.0] * 4
+        self._mean = [0.0] * 4        # mean speed over the current sub-step
+        self._aim = [0.0, 0.0]        # wheel shaft speeds the body's velocity was solved for
+        self._angle = [0.0] * 4
+        self._max_dps = [m.drive_max_dps] * 2 + [m.launcher_max_dps] * 2
+        self._dv = [m.drive_accel_dps2 * self._h] * 2 + [m.launcher_accel_dps2 * self._h] * 2
+        self._slip = [1.0, 1.0]
+        self._slip_every = max(1, round(m.slip_period_s * m.physics_hz))
+
+        self._build_space()
+        self.radius_cm = math.hypot(m.body_length_cm / 2.0, m.body_width_cm / 2.0)
+        self.start_pose = draw_start_pose(field, start_rng, clearance_cm=self.radius_cm + 0.5)
+        self.place(self.start_pose)
+
+        # sensors
+        self._us_reach = m.us_max_cm + 1.0
+        self._us_rays = [(self._us_reach * math.cos(a), self._us_reach * math.sin(a))
+                         for a in self._cone_offsets()]
+        self._us_value: int | None = None
+        self._us_t = -math.inf
+        self._colour_value = [0.0, 0.0]
+        self._colour_t = -math.inf
+
+        # launcher
+        self.balls_left = m.balls
+        self.cocked = False
+        self.loaded = False
+        self._load_armed = True
+        self._fire_armed = True
+
+    # --- construction -------------------------------------------------------
+    def _build_space(self) -> None:
+        m, f = self.model, self.field
+        self.space = space = pymunk.Space()
+        space.iterations = 10
+        static = space.static_body
+        self._labels: dict = {}
+        r, w, h = _WALL_THICKNESS_CM / 2.0, f.width_cm, f.height_cm
+        # segments of radius r whose inner faces are the field boundary
+        for a, b in (((-r, -r), (w + r, -r)), ((w + r, -r), (w + r, h + r)),
+                     ((w + r, h + r), (-r, h + r)), ((-r, h + r), (-r, -r))):
+            self._add_static(pymunk.Segment(static, a, b, r), "wall")
+        for i, ob in enumerate(f.obstacles):
+            if isinstance(ob, Box):
+                shape = pymunk.Poly(static, ob.corners_cm())
+                label = f"box {i}"
+            else:
+                shape = pymunk.Circle(static, ob.radius_cm, ob.center_cm)
+                label = f"cylinder {i}"
+            self._add_static(shape, label)
+
+        self.body = body = pymunk.Body(m.mass_kg, pymunk.moment_for_box(m.mass_kg, (m.body_length_cm,
+                                                                                   m.body_width_cm)))
+        shape = pymunk.Poly.create_box(body, (m.body_length_cm, m.body_width_cm))
+        shape.friction, shape.elasticity = 0.5, 0.0
+        shape.collision_type = _ROBOT_TYPE
+        shape.filter = pymunk.ShapeFilter(categories=_ROBOT_CAT)
+        space.add(body, shape)
+
+        # wheel grip: body-local +x is forward, +y is the robot's left
+        grip = m.wheel_friction * m.mass_kg * G_CM_S2 / 2.0
+        self._tracks = []
+        for side_y in (self._half_base, -self._half_base):
+            track = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+            joint = pymunk.PivotJoint(body, track, (0.0, side_y), (0.0, 0.0))
+            joint.max_bias = 0.0
+            joint.max_force = grip
+            space.add(track, joint)
+            self._tracks.append(track)
+
+        self._hot = _HotCalls(body, self._tracks)
+        self._rays = _RayCaster(space)
+        self._touching: dict = {}        # shape -> open contacts
+        self._let_go: dict = {}          # shape -> time of the last separation
+        space.on_collision(_ROBOT_TYPE, _STATIC_TYPE, begin=self._on_begin, separate=self._on_separate)
+
+    def _add_static(self, shape, label: str) -> None:
+        shape.friction, shape.elasticity = 1.0, 0.0
+        shape.collision_type = _STATIC_TYPE
+        shape.filter = pymunk.ShapeFilter(categories=_STATIC_CAT)
+        self.space.add(shape)
+        self._labels[shape] = label
+
+    def place(self, pose: Pose) -> None:
+        """Put the robot at rest at a pose (the start; tests and set-up scenes)."""
+        self.body.position = (pose.x_cm, pose.y_cm)
+        self.body.angle = math.radians(90.0 - pose.theta_deg)
+        self.body.velocity = (0.0, 0.0)
+        self.body.angular_velocity = 0.0
+        self.space.reindex_shapes_for_body(self.body)
+        self._frame_cache = None
+        self._at_rest = True
+        self._aim = [0.0, 0.0]        # the body is still, whatever the wheels do
+
+    def _cone_offsets(self) -> list[float]:
+        n, half = self.model.us_rays, math.radians(self.model.us_cone_deg)
+        if n == 1:
+            return [0.0]
+        return [-half + 2.0 * half * k / (n - 1) for k in range(n)]
+
+    # --- motors -------------------------------------------------------------
+    def set_motor_speed(self, motor: str, dps: float) -> None:
+        """Command a motor's shaft speed in °/s (clamped to its limit)."""
+        i = MOTORS.index(motor)
+        lim = self._max_dps[i]
+        self._cmd[i] = max(-lim, min(lim, float(dps)))
+
+    def tacho_deg(self, motor: str) -> int:
+        """Tachometer count: whole degrees the shaft has turned (floor)."""
+        return math.floor(self._angle[MOTORS.index(motor)])
+
+    def tacho_counts(self) -> dict[str, int]:
+        """Every motor's tachometer count at once (the driver reads them each cycle)."""
+        return dict(zip(MOTORS, map(math.floor, self._angle)))
+
+    def motor_angle_deg(self, motor: str) -> float:
+        return self._angle[MOTORS.index(motor)]
+
+    def motor_speed_dps(self, motor: str) -> float:
+        return self._speed[MOTORS.index(motor)]
+
+    # --- time -----------------------------------------------------------------
+    @property
+    def time(self) -> float:
+        return self._t
+
+    def step(self, dt: float) -> None:
+        """Advance the world by dt seconds (in sub-steps of 1/physics_hz)."""
+        if dt < 0:
+            raise ValueError(f"step: dt must be >= 0, got {dt}")
+        self._t += dt
+        self._frame_cache = None
+        due = int(self._t * self.model.physics_hz + 1e-6)
+        if self._at_rest and not any(self._cmd) and not any(self._speed):
+            self._n_sub = max(self._n_sub, due)   # nothing moves: skip the physics
+            return
+        while self._n_sub < due:
+            self._n_sub += 1
+            self._t_sub = self._n_sub * self._h   # the time events in this sub-step carry
+            self._substep()
+
+    def _substep(self) -> None:
+        h = self._h
+        speed, angle, cmd, dv, mean = self._speed, self._angle, self._cmd, self._dv, self._mean
+        launcher_moved = False
+        for i in range(4):
+            v, c = speed[i], cmd[i]
+            if v != c:
+                step = dv[i]
+                nv = v + step if c > v + step else v - step if c < v - step else c
+                speed[i] = nv
+                v = 0.5 * (v + nv)   # the shaft turns by the mean speed over the sub-step
+            mean[i] = v
+            if v:
+                angle[i] += v * h
+                launcher_moved = launcher_moved or i >= _M1
+        if launcher_moved:
+            self._launcher_update()
+
+        # Chipmunk first moves a body with the velocity it solved in the previous
+        # step, then solves the new one. So the wheel targets set now drive the
+        # NEXT sub-step: they are the wheels' mean speeds over it (self._aim).
+        # A command given since then changes this sub-step's speeds: add the
+        # difference to the body's velocity so the ground follows the shafts.
+        aim = self._aim
+        if mean[_LEFT] != aim[0] or mean[_RIGHT] != aim[1]:
+            self._reaim(mean[_LEFT] - aim[0], mean[_RIGHT] - aim[1])
+        if self._n_sub % self._slip_every == 0:
+            sigma = self.model.slip_sigma
+            if sigma > 0.0:
+                draw = self._slip_draws.normal
+                self._slip = [1.0 - min(abs(draw()) * sigma, 1.0), 1.0 - min(abs(draw()) * sigma, 1.0)]
+        aim[0] = speed[_LEFT] if speed[_LEFT] == cmd[_LEFT] else self._next_mean_speed(_LEFT)
+        aim[1] = speed[_RIGHT] if speed[_RIGHT] == cmd[_RIGHT] else self._next_mean_speed(_RIGHT)
+        v_left = aim[0] * self._cm_per_deg[0] * self._slip[0]
+        v_right = aim[1] * self._cm_per_deg[1] * self._slip[1]
+        if v_left == 0.0 and v_right == 0.0 and self._at_rest:
+            return
+        hot = self._hot
+        phi = hot.angle() + hot.angular_velocity() * h      # where this step's move leaves it
+        omega = (v_right - v_left) / (2.0 * self._half_base)   # counter-clockwise, rad/s
+        v = 0.5 * (v_left + v_right)
+        mid = phi + 0.5 * omega * h                        # midpoint rule for the arc
+        vx, vy = v * math.cos(mid), v * math.sin(mid)
+        # contact-point velocity of a rigid body: v_centre + ω × r_wheel
+        spin = omega * self._half_base
+        cx, cy = spin * math.cos(phi), spin * math.sin(phi)
+        hot.set_track_velocity[0]((vx - cx, vy - cy))
+        hot.set_track_velocity[1]((vx + cx, vy + cy))
+        self.space.step(h)
+        if v_left == 0.0 and v_right == 0.0:
+            bx, by = hot.velocity()
+            self._at_rest = abs(bx) + abs(by) < 1e-9 and abs(hot.angular_velocity()) < 1e-9
+        else:
+            self._at_rest = False
+
+    def _reaim(self, d_left_dps: float, d_right_dps: float) -> None:
+        """Add a change of the wheels' speeds for this sub-step to the body's motion:
+        the turn rate changes by dω, the velocity turns with the midpoint heading
+        (by dω·h/2) and gains the change of the centre's speed along it."""
+        d_left = d_left_dps * self._cm_per_deg[0] * self._slip[0]
+        d_right = d_right_dps * self._cm_per_deg[1] * self._slip[1]
+        d_omega = (d_right - d_left) / (2.0 * self._half_base)
+        d_v = 0.5 * (d_left + d_right)
+        hot = self._hot
+        omega = hot.angular_velocity()
+        mid = hot.angle() + 0.5 * (omega + d_omega) * self._h
+        turn = 0.5 * d_omega * self._h
+        c, s = math.cos(turn), math.sin(turn)
+        vx, vy = hot.velocity()
+        hot.set_velocity((vx * c - vy * s + d_v * math.cos(mid), vx * s + vy * c + d_v * math.sin(mid)))
+        hot.set_angular_velocity(omega + d_omega)
+        self._at_rest = False
+
+    def _next_mean_speed(self, i: int) -> float:
+        v, c = self._speed[i], self._cmd[i]
+        if v == c:
+            return v
+        step = self._dv[i]
+        return 0.5 * (v + (v + step if c > v + step else v - step if c < v - step else c))
+
+    # --- pose -----------------------------------------------------------------
+    def true_pose(self) -> Pose:
+        x, y = self.body.position
+        return Pose(x, y, wrap360(90.0 - math.degrees(self.body.angle)))
+
+    def _frame(self) -> tuple[float, float, float, float]:
+        """Axle centre and heading unit vector (sin θ, cos θ) = (cos φ, sin φ),
+        computed once per step: every sensor sample of a cycle reuses it."""
+        f = self._frame_cache
+        if f is None:
+            x, y = self.body.position
+            phi = self.body.angle
+            f = self._frame_cache = (x, y, math.cos(phi), math.sin(phi))
+        return f
+
+    # --- ultrasonic -------------------------------------------------------------
+    def ultrasonic_cm(self) -> int:
+        """The ultrasonic reading (whole cm), a new sample once per us_period_s."""
+        m = self.model
+        if self._us_value is not None and self._t - self._us_t < m.us_period_s - _EPS_T:
+            return self._us_value
+        self._us_t = self._t
+        if self._us_draws.uniform() >= m.us_valid_fraction:
+            self._us_value = int(m.us_max_cm)      # the echo was missed
+            return self._us_value
+        d = self.ultrasonic_true_cm()
+        reading = round(d + m.us_sigma_cm * self._us_draws.normal()) if d < m.us_max_cm else m.us_max_cm
+        self._us_value = int(min(max(reading, m.us_min_cm), m.us_max_cm))
+        return self._us_value
+
+    def ultrasonic_true_cm(self) -> float:
+        """Noise-free distance from the sensor to the nearest wall/obstacle in its cone
+        (us_max_cm when nothing is in range)."""
+        x, y, c, s = self._frame()
+        off = self.geometry.ultrasonic_offset_cm
+        sx, sy = x + off * c, y + off * s
+        # ray k points at pymunk angle φ − a_k (offsets a_k are clockwise, like headings)
+        ends = [(sx + c * ca + s * sa, sy + s * ca - c * sa) for ca, sa in self._us_rays]
+        return min(self._rays.nearest((sx, sy), ends) * self._us_reach, self.model.us_max_cm)
+
+    # --- colour -------------------------------------------------------------
+    def colour(self, side: str) -> float:
+        """Reflected light (0..100) of the 'left' or 'right' colour sensor."""
+        i = SIDES.index(side)
+        m = self.model
+        if self._t - self._colour_t >= m.colour_period_s - _EPS_T:
+            self._colour_t = self._t
+            draw = self._colour_draws.normal
+            for k, f in enumerate(self.line_fractions()):
+                value = m.colour_floor + (m.colour_line - m.colour_floor) * f + m.colour_sigma * draw()
+                self._colour_value[k] = float(min(max(round(value), 0), 100))
+        return self._colour_value[i]
+
+    def colour_sensor_positions(self) -> list[tuple[float, float]]:
+        """Field positions of the left and right colour sensors."""
+        x, y, fx, fy = self._frame()
+        g = self.geometry
+        bx, by = x - g.colour_behind_cm * fx, y - g.colour_behind_cm * fy
+        half = g.colour_separation_cm / 2.0
+        lx, ly = -fy, fx            # the robot's left: heading turned 90° counter-clockwise
+        return [(bx + half * lx, by + half * ly), (bx - half * lx, by - half * ly)]
+
+    def line_fractions(self) -> list[float]:
+        """Fraction of each sensor's footprint on a gridline (left, right)."""
+        T = self.field.tile_cm
+        nx, ny = self.field.size_tiles
+        half_w = self.field.gridline_width_cm / 2.0
+        r = self.model.colour_footprint_cm
+        reach = half_w + r
+        out = []
+        for px, py in self.colour_sensor_positions():
+            kx, ky = round(px / T), round(py / T)
+            ux, uy = px - kx * T, py - ky * T
+            # most of the time the footprint is clear of both lines
+            fx = _strip_fraction(ux, half_w, r) if abs(ux) < reach and 0 < kx < nx else 0.0
+            fy = _strip_fraction(uy, half_w, r) if abs(uy) < reach and 0 < ky < ny else 0.0
+            out.append(fx + fy - fx * fy)
+        return out
+
+    # --- launcher -------------------------------------------------------------
+    def _launcher_update(self) -> None:
+        m = self.model
+        r1, r2 = self._angle[_M1], self._angle[_M2]
+        if not self.cocked and r2 >= m.launcher_cock_deg:
+            self.cocked = True
+            self._launcher_event("cocked")
+        if self._load_armed and r1 <= -m.launcher_load_deg:
+            self._load_armed = False
+            self._load()
+        elif r1 > -0.5 * m.launcher_load_deg:
+            self._load_armed = True
+        if self._fire_armed and r1 >= m.launcher_fire_deg:
+            self._fire_armed = False
+            self._trigger()
+        elif r1 < 0.5 * m.launcher_fire_deg:
+            self._fire_armed = True
+
+    @property
+    def string_wound(self) -> bool:
+        """m2 has not come back far enough to let the bow's elastic move freely."""
+        return self._angle[_M2] > self.model.launcher_cock_deg / 4.0
+
+    def _load(self) -> None:
+        if self.loaded:
+            self._launcher_event("already_loaded")
+        elif self.balls_left == 0:
+            self._launcher_event("magazine_empty")
+        else:
+            self.balls_left -= 1
+            self.loaded = True
+            self._launcher_event("loaded")
+
+    def _trigger(self) -> None:
+        if not self.cocked:
+            self._launcher_event("not_cocked")
+        elif self.string_wound:
+            self._launcher_event("string_wound")
+        elif not self.loaded:
+            self.cocked = False
+            self._launcher_event("dry_fire")
+        else:
+            self.cocked = self.loaded = False
+            self._fire()
+
+    def _launcher_event(self, action: str) -> None:
+        self._events.append({"kind": "launcher", "t": self._t_sub, "action": action,
+                             "balls_left": self.balls_left, "cocked": self.cocked, "loaded": self.loaded})
+
+    def _fire(self) -> None:
+        m = self.model
+        pose = self.true_pose()
+        draw = self._launch_draws.normal
+        bearing = wrap360(pose.theta_deg + m.launcher_angle_sigma_deg * draw())
+        flight = max(0.0, m.launcher_range_cm + m.launcher_range_sigma_cm * draw())
+        lx, ly = advance(pose.x_cm, pose.y_cm, bearing, flight)
+        blocked = None
+        if m.launcher_blocked and flight > 0.0:
+            shape, alpha = self._rays.first_shape((pose.x_cm, pose.y_cm), (lx, ly))
+            if shape is not None:
+                blocked = self._labels.get(shape, "wall")
+                lx, ly = advance(pose.x_cm, pose.y_cm, bearing, flight * alpha)
+        target, miss = None, None
+        for k, tg in enumerate(self.field.targets):
+            dist = math.hypot(lx - tg.center_cm[0], ly - tg.center_cm[1])
+            if miss is None or dist < miss:
+                target, miss = k, dist
+        hit = blocked is None and target is not None and miss <= self.field.targets[target].radius_cm
+        shot = {"kind": "shot", "t": self._t_sub, "from": [pose.x_cm, pose.y_cm], "heading": pose.theta_deg,
+                "landed": [lx, ly], "hit": hit, "target": target if hit else None,
+                "nearest_target": target, "miss_cm": miss, "blocked": blocked,
+                "balls_left": self.balls_left}
+        self.shots.append(shot)
+        self._events.append(shot)
+
+    # --- collisions -------------------------------------------------------------
+    def _on_begin(self, arbiter, space, data) -> None:
+        other = arbiter.shapes[1]
+        open_contacts = self._touching.get(other, 0)
+        self._touching[other] = open_contacts + 1
+        if open_contacts:
+            return
+        if self._t_sub - self._let_go.get(other, -math.inf) < self.model.collision_debounce_s:
+            return
+        points = arbiter.contact_point_set.points
+        if points:
+            cx, cy = points[0].point_b
+        else:
+            cx, cy = self.body.position
+        pose = self.true_pose()
+        hit = {"kind": "collision", "t": self._t_sub, "x": cx, "y": cy, "what": self._labels.get(other, "?"),
+               "robot": [pose.x_cm, pose.y_cm, pose.theta_deg]}
+        self.collisions.append(hit)
+        self._events.append(hit)
+
+    def _on_separate(self, arbiter, space, data) -> None:
+        other = arbiter.shapes[1]
+        self._touching[other] = max(0, self._touching.get(other, 0) - 1)
+        self._let_go[other] = self._t_sub
+
+    # --- records ----------------------------------------------------------------
+    def drain_events(self) -> list[dict]:
+        """Events since the last call: collision, shot, launcher (each with 'kind' and 't')."""
+        events, self._events = self._events, []
+        return events
+
+    def stats(self) -> dict:
+        return {"shots": len(self.shots), "hits": sum(1 for s in self.shots if s["hit"]),
+                "collisions": len(self.collisions)}
