@@ -11,7 +11,7 @@ SEED   ?= 1
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
-	$(PY) -m pip install -q -e '.[test]'
+	$(PY) -m pip install -q -e '.[test,view,dask]'
 	# MAVProxy as a real ground station for the link tests; its GUI deps are not needed
 	$(PY) -m pip install -q --no-deps mavproxy
 	touch $(STAMP)

@@ -15,6 +15,13 @@ from .yamlsrc import Where, load_file
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
 DEFAULT_ROBOT = os.path.join("missions", "robots", "sim.yaml")
+# a checkout's missions/ folder, for running from anywhere
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def default_robot() -> str:
+    here = DEFAULT_ROBOT
+    return here if os.path.exists(here) else os.path.join(REPO, DEFAULT_ROBOT)
 
 
 def _print_errors(exc: IStallionError) -> None:
@@ -116,7 +123,7 @@ def _port_line(p: dict) -> str:
 def _load_run_inputs(args, registry, need_sim: bool):
     from .instructions import load_instructions
 
-    robot_path = args.robot or DEFAULT_ROBOT
+    robot_path = args.robot or default_robot()
     config = load_robot_config(robot_path, registry)
     extra = {}
     instructions = load_instructions(args.instructions) if getattr(args, "instructions", None) else None
@@ -132,7 +139,9 @@ def _load_run_inputs(args, registry, need_sim: bool):
             f"(add --fake-sysfs for an EV3 config, or use 'istallion run')")])
     overrides: dict = {}
     ports = {p.name for p in driver.cls.PORTS}
-    for opt, key in (("seed", "seed"), ("field", "field")):
+    if getattr(args, "view", False):
+        args.view_flag = True
+    for opt, key in (("seed", "seed"), ("field", "field"), ("view_flag", "view")):
         value = getattr(args, opt, None)
         if value is not None:
             if key not in ports:
@@ -262,7 +271,7 @@ def cmd_sweep(args, registry) -> int:
         raise IStallionError("--jobs must be at least 1")
     args.instructions = None
     mission, config, overrides, _, _ = _load_run_inputs(args, registry, need_sim=True)
-    robot = args.robot or DEFAULT_ROBOT
+    robot = args.robot or default_robot()
     driver = config.modules["driver"].cls
     trial_overrides = {role: dict(v) for role, v in overrides.items()}
     trial_overrides.setdefault("driver", {}).update(getattr(driver, "SWEEP_SETTINGS", {}))

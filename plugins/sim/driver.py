@@ -53,6 +53,7 @@ class SimDriver(Driver):
              "looked up in the working directory, then in the repository", allow_ref=False),
         Port("seed", "int", 1, "", "seed of every random draw of the world (start pose, noise, slip, shots)",
              allow_ref=False),
+        Port("view", "bool", False, "", "open a live window (pygame) while the run goes", allow_ref=False),
     ) + _model_ports()
 
     def __init__(self, **settings):
@@ -60,6 +61,7 @@ class SimDriver(Driver):
         self.geometry = Geometry()
         self.field: Field | None = None
         self.world: World | None = None
+        self.view = None
 
     def bind(self, robot) -> None:
         super().bind(robot)
@@ -72,6 +74,14 @@ class SimDriver(Driver):
     def start(self) -> None:
         self.field = load_field(resolve_field_path(self.settings["field"]))
         self.world = World(self.field, self.geometry, self.model(), seed=self.settings["seed"])
+        self.view = None
+        if self.settings.get("view"):
+            from .view import LiveView
+
+            try:
+                self.view = LiveView(self.field)
+            except Exception as exc:  # no display, no pygame: the run goes on without a window
+                raise DriverError(f"driver sim: cannot open the view: {exc}") from None
 
     def _w(self) -> World:
         if self.world is None:
@@ -92,7 +102,11 @@ class SimDriver(Driver):
             w.set_motor_speed(motor, dps)
 
     def advance(self, dt: float) -> None:
-        self._w().step(dt)
+        w = self._w()
+        w.step(dt)
+        if self.view is not None:
+            est = self.robot.pose if self.robot is not None and self.robot.has("odometer") else None
+            self.view.update(w.time, w.true_pose(), est)
 
     def stop_all(self) -> None:
         if self.world is not None:
@@ -129,3 +143,7 @@ class SimDriver(Driver):
 
     def reset(self) -> None:
         self.world = None
+
+    def close(self) -> None:
+        if getattr(self, "view", None) is not None:
+            self.view.close()
