@@ -138,19 +138,37 @@ def _load_run_inputs(args, registry, need_sim: bool):
             f"'istallion sim' needs a simulated driver; this config uses '{driver.use}' "
             f"(add --fake-sysfs for an EV3 config, or use 'istallion run')")])
     overrides: dict = {}
-    ports = {p.name for p in driver.cls.PORTS}
+    world_driver = None
+    if getattr(args, "fake_sysfs", False):
+        # the config's hardware driver, against a sysfs tree the simulator writes
+        sims = {n: c for n, c in registry.modules["driver"].items() if c.SIMULATED}
+        if not sims:
+            raise IStallionError("--fake-sysfs needs a simulator driver plugin (none is installed)")
+        if driver.cls.SIMULATED:
+            raise IStallionError(f"--fake-sysfs: '{robot_path}' already uses a simulated driver "
+                                 f"('{driver.use}'); give an EV3 config, e.g. missions/robots/ev3.yaml")
+        sim_cls = sims["sim"] if "sim" in sims else sims[sorted(sims)[0]]
+        world_driver = [sim_cls, {}]
+    target = world_driver[0] if world_driver else driver.cls
+    ports = {p.name for p in target.PORTS}
     if getattr(args, "view", False):
         args.view_flag = True
     for opt, key in (("seed", "seed"), ("field", "field"), ("view_flag", "view")):
         value = getattr(args, opt, None)
         if value is not None:
             if key not in ports:
-                raise IStallionError(f"--{opt}: the '{driver.use}' driver has no '{key}' setting")
+                raise IStallionError(f"--{opt.replace('_flag', '')}: the '{target.NAME}' driver has no "
+                                     f"'{key}' setting")
             if key == "field":
                 errors = check_file(value, registry)
                 if errors:
                     raise SourceErrors(errors)
-            overrides.setdefault("driver", {})[key] = value
+            if world_driver:
+                world_driver[1][key] = value
+            else:
+                overrides.setdefault("driver", {})[key] = value
+    if world_driver:
+        extra["world_driver"] = tuple(world_driver)
     for item in getattr(args, "set", None) or []:
         role, key, value = _parse_set(item, config)
         overrides.setdefault(role, {})[key] = value
@@ -230,7 +248,7 @@ def run_mission(args, registry, simulate: bool) -> int:
     runner = Runner(mission, config, trace_path=os.path.join(out, "trace.jsonl"), initial=initial,
                     overrides=overrides, realtime=not simulate or getattr(args, "realtime", False),
                     seed=seed, max_time_s=getattr(args, "max_time", None),
-                    instructions=extra.get("instructions"))
+                    instructions=extra.get("instructions"), world_driver=extra.get("world_driver"))
     result = runner.run()
     summary = _summary(args.mission, mission, result, seed, config)
     with open(os.path.join(out, "summary.json"), "w", encoding="utf-8") as fh:

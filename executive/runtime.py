@@ -16,6 +16,7 @@ from py_trees.common import Status
 
 from .clock import SimClock, WallClock
 from .config import RobotConfig
+from .driver import OnSimulatedWorld
 from .errors import IStallionError
 from .mission import Mission
 from .modules import SERVICE_ORDER
@@ -51,8 +52,12 @@ class _Stop(Exception):
     """Raised from a signal handler to leave the loop at once."""
 
 
-def build_robot(config: RobotConfig, clock, emit=None, overrides: dict | None = None) -> Robot:
-    """Make every module of the config and bind them to one Robot."""
+def build_robot(config: RobotConfig, clock, emit=None, overrides: dict | None = None,
+                world_driver=None) -> Robot:
+    """Make every module of the config and bind them to one Robot.
+
+    With `world_driver` (a simulator's driver class and settings), the
+    config's hardware driver runs against that simulated world."""
     overrides = overrides or {}
     made = {}
     for role, choice in config.modules.items():
@@ -60,6 +65,9 @@ def build_robot(config: RobotConfig, clock, emit=None, overrides: dict | None = 
         settings.update(overrides.get(role, {}))
         made[role] = choice.cls(**settings)
     driver = made.pop("driver")
+    if world_driver is not None:
+        cls, settings = world_driver
+        driver = OnSimulatedWorld(driver, cls(**settings))
     robot = Robot(driver, made, clock, config.geometry, emit)
     for module in robot.modules.values():
         module.bind(robot)
@@ -82,7 +90,7 @@ class Runner:
     def __init__(self, mission: Mission, config: RobotConfig, *, trace_path: str | None = None,
                  initial: dict | None = None, overrides: dict | None = None,
                  realtime: bool = False, seed: int | None = None, max_time_s: float | None = None,
-                 instructions=None):
+                 instructions=None, world_driver=None):
         self.mission = mission
         self.config = config
         self.trace_path = trace_path
@@ -92,6 +100,7 @@ class Runner:
         self.seed = seed
         self.max_time_s = config.control.max_time_s if max_time_s is None else max_time_s
         self.instructions = instructions  # sent through the link when the config has one
+        self.world_driver = world_driver  # (cls, settings): run the hardware driver on a simulated world
         self.stop_reason: str | None = None
         self.robot: Robot | None = None
 
@@ -106,8 +115,9 @@ class Runner:
         root = self.mission.build()
         cfg = self.config
         driver_cls = cfg.modules["driver"].cls
-        clock = SimClock() if driver_cls.SIMULATED and not self.realtime else WallClock()
-        robot = build_robot(cfg, clock, overrides=self.overrides,
+        simulated = driver_cls.SIMULATED or self.world_driver is not None
+        clock = SimClock() if simulated and not self.realtime else WallClock()
+        robot = build_robot(cfg, clock, overrides=self.overrides, world_driver=self.world_driver,
                             emit=lambda kind, **data: trace.write({"type": "event", "t": clock.now(),
                                                                    "kind": kind, **data}))
         robot.runner = self

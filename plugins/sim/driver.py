@@ -116,6 +116,10 @@ class SimDriver(Driver):
     def true_pose(self) -> Pose | None:
         return self.world.true_pose() if self.world is not None else None
 
+    def simulated_world(self) -> World | None:
+        """The pymunk world, for a hardware driver run against it (--fake-sysfs)."""
+        return self.world
+
     def drain_events(self) -> list[dict]:
         return self.world.drain_events() if self.world is not None else []
 
