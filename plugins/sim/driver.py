@@ -48,12 +48,18 @@ class SimDriver(Driver):
     NAME = "sim"
     DESCRIPTION = "pymunk simulation of the field and the robot (motors, ultrasonic, colour, launcher)"
     SIMULATED = True
+    # what a sweep trial changes beside the seed
+    SWEEP_SETTINGS = {"randomize": True}
     PORTS = (
         Port("field", "str", DEFAULT_FIELD, "", "field file (missions/fields/*.yaml); a relative path is "
              "looked up in the working directory, then in the repository", allow_ref=False),
         Port("seed", "int", 1, "", "seed of every random draw of the world (start pose, noise, slip, shots)",
              allow_ref=False),
         Port("view", "bool", False, "", "open a live window (pygame) while the run goes", allow_ref=False),
+        Port("randomize", "bool", False, "", "draw a random competition layout from the seed (start corner, "
+             "target, launch point, obstacles) on the field's size; what sweeps do", allow_ref=False),
+        Port("random_obstacles", "int", 2, "", "obstacles in a random layout (the difficulty)", min=0, max=12,
+             allow_ref=False),
     ) + _model_ports()
 
     def __init__(self, **settings):
@@ -73,6 +79,14 @@ class SimDriver(Driver):
 
     def start(self) -> None:
         self.field = load_field(resolve_field_path(self.settings["field"]))
+        if self.settings.get("randomize"):
+            import numpy as np
+
+            from .layout import random_layout
+
+            rng = np.random.default_rng([self.settings["seed"], 0x1A7])  # apart from the world's streams
+            self.field = random_layout(self.field, rng, self.settings["launcher_range_cm"],
+                                       self.settings["random_obstacles"])
         self.world = World(self.field, self.geometry, self.model(), seed=self.settings["seed"])
         self.view = None
         if self.settings.get("view"):
@@ -124,12 +138,23 @@ class SimDriver(Driver):
         return self.world.drain_events() if self.world is not None else []
 
     def stats(self) -> dict:
-        return self.world.stats() if self.world is not None else {"shots": 0, "hits": 0, "collisions": 0}
+        out = self.world.stats() if self.world is not None else {"shots": 0, "hits": 0, "collisions": 0}
+        if self.field is not None:
+            f = self.field
+            out["world"] = {"start_corner": f.start_corner, "obstacles": len(f.obstacles),
+                            "target": list(f.targets[0].center_tiles) if f.targets else None,
+                            "launch_point": list(f.launch_point_tiles) if f.launch_point_tiles else None}
+        return out
 
     def map_hints(self) -> dict:
         f = self.field or load_field(resolve_field_path(self.settings["field"]))
-        return {"start_corner": f.start_corner, "field_size": list(f.size_tiles),
-                "targets": [list(t.center_tiles) for t in f.targets], "balls": self.settings["balls"]}
+        hints = {"start_corner": f.start_corner, "field_size": list(f.size_tiles),
+                 "targets": [list(t.center_tiles) for t in f.targets], "balls": self.settings["balls"]}
+        if f.targets:
+            hints["target"] = list(f.targets[0].center_tiles)
+        if f.launch_point_tiles is not None:
+            hints["launch_point"] = list(f.launch_point_tiles)
+        return hints
 
     def write_outputs(self, out_dir: str, history: dict) -> list[str]:
         from .plot import plot_trajectory   # matplotlib only when a picture is asked for

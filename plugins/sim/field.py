@@ -106,6 +106,7 @@ class Field:
     obstacles: tuple = ()       # Box | Cylinder
     targets: tuple = ()         # Target
     description: str = ""
+    launch_point_tiles: tuple[float, float] | None = None  # where the competition says to shoot from
 
     @property
     def width_cm(self) -> float:
@@ -162,6 +163,8 @@ FIELD_PORTS = (
          allow_ref=False),
     Port("obstacles", "list", [], "", "list of {box: ...} / {cylinder: ...}", allow_ref=False),
     Port("targets", "list", [], "", "list of {center, radius_cm}", allow_ref=False),
+    Port("launch_point", "point", None, "tiles", "the launch point the instructions give for this field",
+         allow_ref=False),
 )
 
 START_PORTS = (
@@ -355,9 +358,13 @@ def _parse(doc, path: str) -> tuple[Field | None, list[SourceError]]:
         c = v["center"]
         targets.append(Target(c, (c[0] * tile, c[1] * tile), v["radius_cm"]))
 
+    launch = f.get("launch_point")
+    if launch is not None and not inside(fnode, "launch_point", "field", launch):
+        launch = None
+
     if ck.errors:
         return None, sorted(ck.errors, key=lambda e: (e.line, e.col))
-    return Field(path=path, size_tiles=size, tile_cm=tile, gridline_width_cm=width,
+    return Field(path=path, launch_point_tiles=launch, size_tiles=size, tile_cm=tile, gridline_width_cm=width,
                  start_corner=corner, start_random=start_random,
                  start_pose_tiles=None if start_random else start_pose,
                  start_error_cm=start_error, obstacles=tuple(obstacles), targets=tuple(targets),

@@ -81,6 +81,9 @@ def _draw_scene(ax, field: Field, history: dict, arrow_cm: float, legend: bool) 
         ax.add_patch(Circle(tg.center_cm, tg.radius_cm, facecolor="#ffe3e3", edgecolor=COLLISION_COLOUR,
                             lw=1.8, zorder=2, label=lab("target") if i == 0 else None))
         ax.plot([tg.center_cm[0]], [tg.center_cm[1]], "+", color=COLLISION_COLOUR, ms=10, mew=1.5, zorder=2)
+    if getattr(field, "launch_point_tiles", None) is not None:
+        lx, ly = (v * field.tile_cm for v in field.launch_point_tiles)
+        ax.plot([lx], [ly], marker="*", color="#7b3fa0", ms=13, ls="none", zorder=3.5, label=lab("launch point"))
 
     # paths and poses
     true_rows, est_rows = history.get("true") or [], history.get("est") or []

@@ -47,8 +47,10 @@ def test_loop_interface():
     assert d.world.motor_speed_dps("left") == 0.0
     with pytest.raises(DriverError, match="no motor 'lift'"):
         d.command({"lift": 10})
-    assert d.stats().keys() == {"shots", "hits", "collisions"}
-    assert d.map_hints() == {"start_corner": 0, "field_size": [12, 12], "targets": [[9.5, 9.5]], "balls": 5}
+    assert d.stats().keys() == {"shots", "hits", "collisions", "world"}
+    assert d.stats()["world"]["start_corner"] == d.field.start_corner
+    assert d.map_hints() == {"start_corner": 0, "field_size": [12, 12], "targets": [[9.5, 9.5]], "balls": 5,
+                             "target": [9.5, 9.5]}
 
 
 def test_geometry_comes_from_the_robot():
