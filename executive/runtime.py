@@ -259,10 +259,9 @@ def _reason(root, status) -> str:
     """The deepest node that failed, with its feedback, as the reason."""
     if status == Status.SUCCESS:
         return "mission complete"
-    culprit = None
-    for node in root.iterate():
-        if node.status == Status.FAILURE:
-            culprit = node
+    # iterate() visits children before their parents: the first failure found
+    # is the deepest one, whose feedback says why
+    culprit = next((n for n in root.iterate() if n.status == Status.FAILURE), None)
     if culprit is None:
         return status.name.lower()
     fb = f": {culprit.feedback_message}" if culprit.feedback_message else ""

@@ -17,21 +17,31 @@ import numpy as np
 Reducer = Callable[[Sequence[float]], float]
 
 
-def _as_array(samples: Iterable[float]) -> np.ndarray:
-    arr = np.asarray(list(samples), dtype=float)
-    if arr.size == 0:
+# Below this many samples a plain sort beats numpy's call overhead by far
+# (a filter window of 3-9 samples is pushed every control cycle).
+SMALL = 32
+
+
+def _as_list(samples: Iterable[float]) -> list:
+    values = samples if isinstance(samples, list) else list(samples)
+    if not values:
         raise ValueError("need at least one sample")
-    return arr
+    return values
 
 
 def median(samples: Iterable[float]) -> float:
-    """Median in O(n) by selection (numpy.partition, introselect).
+    """Median: O(n) by selection (numpy.partition, introselect) for long
+    windows; a sort of a handful of samples for short ones.
 
     Odd n: the middle value; even n: the mean of the two middle values.
     """
-    arr = _as_array(samples)
-    n = arr.size
+    values = _as_list(samples)
+    n = len(values)
     mid = n // 2
+    if n <= SMALL:
+        ordered = sorted(values)
+        return float(ordered[mid]) if n % 2 else 0.5 * (float(ordered[mid - 1]) + float(ordered[mid]))
+    arr = np.asarray(values, dtype=float)
     if n % 2:
         return float(np.partition(arr, mid)[mid])
     # one selection places both middle order statistics
@@ -41,7 +51,8 @@ def median(samples: Iterable[float]) -> float:
 
 def mean(samples: Iterable[float]) -> float:
     """Arithmetic mean."""
-    return float(np.mean(_as_array(samples)))
+    values = _as_list(samples)
+    return math.fsum(values) / len(values)
 
 
 def _check_size(size: int) -> int:

@@ -1,0 +1,283 @@
+"""Odometry corrector service: both colour sensors crossing one gridline while
+the robot drives along a field axis correct the heading (ε = atan(s/c)) and
+the coordinate across the line (corrector_math.py, SPEC §3).
+
+Every cycle, after the odometer, the service records the odometer state
+(time, pose, unwrapped heading, centre travel). The colour filter reports
+each completed line crossing with the time of the line's centre; the
+service interpolates the recorded state at that time. When the other
+sensor crosses the same line within a plausible travel, the pair gives a
+fix, applied to the current pose as a correction (so the time between the
+crossing and now costs nothing): the heading changes by the heading error
+and the positions since the crossing turn with it, and the coordinate
+across the line moves to where the line says.
+
+A crossing is ignored while the robot turns (heading change during the
+pass or between the two sensors), when the heading is not near a field
+axis, when the pass is too long (driving along a line) or when no gridline
+is near where the sensor should be. `enabled: false` switches it off;
+behaviours that turn on purpose (localization) pause it.
+"""
+from __future__ import annotations
+
+import bisect
+import math
+from dataclasses import dataclass
+
+from executive import TILE_CM, Module, Pose, Port
+from executive.geometry import wrap180, wrap360
+
+from .corrector_math import line_axis_for_heading, line_fix, nearest_axis_heading, nearest_gridline
+
+SIDES = ("left", "right")
+
+
+@dataclass(frozen=True)
+class OdoState:
+    t: float
+    x: float
+    y: float
+    h: float        # unwrapped heading
+    travel: float   # signed centre travel (forward positive)
+
+
+def interpolate_state(states: list[OdoState], times: list[float], t: float) -> OdoState | None:
+    """The recorded state at time t (linear between cycles); None outside the record."""
+    if not states or t < times[0] or t > times[-1]:
+        return None
+    i = bisect.bisect_left(times, t)
+    if times[i] == t:
+        return states[i]
+    a, b = states[i - 1], states[i]
+    u = (t - a.t) / (b.t - a.t)
+    return OdoState(t, a.x + u * (b.x - a.x), a.y + u * (b.y - a.y), a.h + u * (b.h - a.h),
+                    a.travel + u * (b.travel - a.travel))
+
+
+def turn_about(px: float, py: float, cx: float, cy: float, dtheta_deg: float) -> tuple[float, float]:
+    """Point (px, py) turned by dtheta (clockwise positive, as headings) about (cx, cy)."""
+    a = math.radians(dtheta_deg)
+    dx, dy = px - cx, py - cy
+    # a heading turned clockwise by a: (sin t, cos t) -> (sin(t+a), cos(t+a))
+    return cx + dx * math.cos(a) + dy * math.sin(a), cy - dx * math.sin(a) + dy * math.cos(a)
+
+
+def sensor_position(x: float, y: float, heading_deg: float, behind_cm: float, separation_cm: float,
+                    side: str) -> tuple[float, float]:
+    """Where a colour sensor is for a centre pose (behind the axle, ±separation/2 across)."""
+    t = math.radians(heading_deg)
+    lateral = 0.5 * separation_cm * (1.0 if side == "right" else -1.0)
+    return (x - behind_cm * math.sin(t) + lateral * math.cos(t),
+            y - behind_cm * math.cos(t) - lateral * math.sin(t))
+
+
+@dataclass(frozen=True)
+class _Hit:
+    side: str
+    state: OdoState        # at the line's centre
+    axis_heading: float
+
+
+class OdometryCorrector(Module):
+    ROLE = "odometry_corrector"
+    NAME = "two_sensor"
+    DESCRIPTION = ("corrects heading (atan(s/c)) and the coordinate across a gridline when both colour "
+                   "sensors cross it while driving along a field axis")
+    SERVICE = True
+    PORTS = (
+        Port("enabled", "bool", True, "", "false: never correct (the odometer runs alone)", allow_ref=False),
+        Port("max_axis_error_deg", "float", 30.0, "deg", "ignore crossings when the heading is further "
+             "than this from a field axis", min=1.0, max=44.0, allow_ref=False),
+        Port("max_turn_deg", "float", 2.0, "deg", "ignore a pair when the heading changed more than this "
+             "between the two sensors' crossings (turning)", min=0.1, max=30.0, allow_ref=False),
+        Port("max_pass_cm", "float", 1.4, "cm", "ignore a pass over a line longer than this, measured "
+             "across the line (a 1 cm line passes in about 1 cm; longer: along a line, or another line "
+             "darkened the sensor too)", min=0.5, max=30.0, allow_ref=False),
+        Port("min_pass_cm", "float", 0.8, "cm", "ignore a pass during which the centre travelled less "
+             "(a sensor swept over the line by a turn)", min=0.0, max=10.0, allow_ref=False),
+        Port("crossing_clearance_cm", "float", 1.0, "cm", "ignore a pass this close to a gridline "
+             "crossing (the other line darkens the sensor too)", min=0.0, max=15.0, allow_ref=False),
+        Port("max_line_offset_cm", "float", 8.0, "cm", "a crossing counts only if the odometer puts the "
+             "sensor this close to a gridline", min=0.5, max=15.0, allow_ref=False),
+        Port("heading_gain", "float", 1.0, "", "fraction of each heading fix applied", min=0.0, max=1.0,
+             allow_ref=False),
+        Port("position_gain", "float", 1.0, "", "fraction of each coordinate fix applied", min=0.0, max=1.0,
+             allow_ref=False),
+        Port("field_size", "list", [12, 12], "tiles", "field size [nx, ny] (gridlines k·T, k = 1..N-1)",
+             allow_ref=False),
+        Port("history_s", "float", 3.0, "s", "how long the odometer record is kept", min=0.5, max=60.0,
+             allow_ref=False),
+    )
+
+    def __init__(self, **settings):
+        super().__init__(**settings)
+        s = {p.name: p.default for p in self.PORTS}
+        s.update(settings)
+        self.settings = s
+        self.paused_by: set[str] = set()
+        self.corrections = 0
+        self.rejected: dict[str, int] = {}
+        self.last_fix: dict | None = None
+        self._clear()
+
+    def _clear(self) -> None:
+        self._states: list[OdoState] = []
+        self._times: list[float] = []
+        self._pending: dict[str, _Hit] = {}
+        self._serial = None
+
+    def reset(self) -> None:
+        self.paused_by.clear()
+        self.corrections = 0
+        self.rejected = {}
+        self.last_fix = None
+        self._clear()
+
+    # -- pausing -----------------------------------------------------------------
+    @property
+    def active(self) -> bool:
+        return bool(self.settings["enabled"]) and not self.paused_by
+
+    def pause(self, owner: str) -> None:
+        """Stop correcting until resume(owner) (a behaviour turning on purpose)."""
+        self.paused_by.add(owner)
+
+    def resume(self, owner: str) -> None:
+        self.paused_by.discard(owner)
+
+    def _reject(self, why: str) -> None:
+        self.rejected[why] = self.rejected.get(why, 0) + 1
+
+    # -- the service -------------------------------------------------------------
+    def update(self, frame, now: float) -> None:
+        colour = self.robot.module("colour_filter")
+        if not self.active:
+            self._clear()
+            self._serial = colour.line_count
+            return
+        odo = self.robot.module("odometer")
+        pose = odo.pose
+        travel = float(getattr(odo, "travel_cm", 0.0))
+        if self._states:
+            last = self._states[-1]
+            h = last.h + wrap180(pose.theta_deg - last.h)
+            jumped = (math.hypot(pose.x_cm - last.x, pose.y_cm - last.y) > abs(travel - last.travel) + 1.0
+                      or abs(h - last.h) > 30.0)
+            if jumped or now <= last.t:   # someone set the pose: the record no longer fits
+                self._clear()
+        if not self._states:
+            h = pose.theta_deg
+        self._states.append(OdoState(now, pose.x_cm, pose.y_cm, h, travel))
+        self._times.append(now)
+        keep_from = bisect.bisect_left(self._times, now - self.settings["history_s"])
+        if keep_from > 0:
+            del self._states[:keep_from]
+            del self._times[:keep_from]
+        if self._serial is None:
+            self._serial = colour.line_count
+            return
+        self._prune(self._states[-1])
+        for serial, side, crossing in colour.crossings_since(self._serial):
+            self._serial = serial
+            self._on_crossing(side, crossing)
+
+    def _on_crossing(self, side: str, crossing) -> None:
+        s = self.settings
+        at = interpolate_state(self._states, self._times, crossing.t_centre)
+        enter = interpolate_state(self._states, self._times, crossing.t_enter)
+        leave = interpolate_state(self._states, self._times, crossing.t_exit)
+        if at is None or enter is None or leave is None:
+            return self._reject("not recorded")
+        passed = abs(leave.travel - enter.travel)
+        if passed < s["min_pass_cm"] or abs(leave.h - enter.h) > s["max_turn_deg"]:
+            return self._reject("turning")
+        axis_heading = nearest_axis_heading(at.h)
+        off_axis = wrap180(at.h - axis_heading)
+        if abs(off_axis) > s["max_axis_error_deg"]:
+            return self._reject("off axis")
+        if passed * math.cos(math.radians(off_axis)) > s["max_pass_cm"]:
+            return self._reject("pass too long")
+        if self._near_other_line(at, side, axis_heading):
+            return self._reject("near a crossing")
+        hit = _Hit(side, at, axis_heading)
+        other = self._pending.get("left" if side == "right" else "right")
+        self._pending[side] = hit
+        if other is None:
+            return None
+        g = self.robot.geometry
+        max_s = g.colour_separation_cm * math.tan(math.radians(s["max_axis_error_deg"])) + 1.0
+        ds = hit.state.travel - other.state.travel
+        if other.axis_heading != axis_heading or abs(ds) > max_s:
+            return None   # not the same line: keep this hit as the new first one
+        if abs(hit.state.h - other.state.h) > s["max_turn_deg"]:
+            self._pending.pop(other.side)
+            return self._reject("turning")
+        self._pending.clear()
+        self._correct(other, hit)
+        return None
+
+    def _near_other_line(self, at: OdoState, side: str, axis_heading: float) -> bool:
+        """Is the sensor near a gridline parallel to the motion (so near a crossing)?"""
+        g = self.robot.geometry
+        sx, sy = sensor_position(at.x, at.y, at.h, g.colour_behind_cm, g.colour_separation_cm, side)
+        # driving north/south crosses y lines; the parallel lines are x = k*T, and vice versa
+        k = 0 if line_axis_for_heading(axis_heading) == "y" else 1
+        coord = (sx, sy)[k]
+        n = int(self.settings["field_size"][k])
+        line = nearest_gridline(coord, TILE_CM, n)
+        return abs(coord - line) < self.settings["crossing_clearance_cm"]
+
+    def _prune(self, state: OdoState) -> None:
+        """Forget a waiting first hit once the robot has turned or gone too far since."""
+        s, g = self.settings, self.robot.geometry
+        max_s = g.colour_separation_cm * math.tan(math.radians(s["max_axis_error_deg"])) + 1.0
+        for side, hit in list(self._pending.items()):
+            if abs(state.h - hit.state.h) > s["max_turn_deg"] or abs(state.travel - hit.state.travel) > max_s:
+                del self._pending[side]
+
+    def _correct(self, first: _Hit, second: _Hit) -> None:
+        s, g = self.settings, self.robot.geometry
+        at = second.state
+        heading = wrap360(at.h)
+        axis = line_axis_for_heading(heading)
+        sizes = s["field_size"]
+        k = 0 if axis == "x" else 1
+        lines = []
+        for hit in (first, second):
+            sx, sy = sensor_position(hit.state.x, hit.state.y, hit.state.h, g.colour_behind_cm,
+                                     g.colour_separation_cm, hit.side)
+            coord = (sx, sy)[k]
+            lines.append((coord, nearest_gridline(coord, TILE_CM, int(sizes[k]))))
+        if lines[0][1] != lines[1][1] or any(abs(c - ln) > s["max_line_offset_cm"] for c, ln in lines):
+            return self._reject("no gridline there")
+        line = lines[1][1]
+        travel_between = at.travel - first.state.travel
+        fix = line_fix(heading, travel_between, first.side, line, g.colour_behind_cm, g.colour_separation_cm)
+        dtheta = wrap180(fix.theta_deg - heading) * s["heading_gain"]
+        dcoord = (fix.coord_cm - (at.x, at.y)[k]) * s["position_gain"]
+        odo = self.robot.module("odometer")
+        now = odo.pose
+        x, y = turn_about(now.x_cm, now.y_cm, at.x, at.y, dtheta)
+        if axis == "x":
+            x += dcoord
+        else:
+            y += dcoord
+        odo.set_pose(Pose(x, y, wrap360(now.theta_deg + dtheta)))
+        self._shift_record(at, dtheta, dcoord, k)
+        self.corrections += 1
+        self.last_fix = {"axis": axis, "line_cm": round(line, 3), "dtheta_deg": round(dtheta, 3),
+                         "dcoord_cm": round(dcoord, 3), "s_cm": round(travel_between, 3),
+                         "first": first.side}
+        self.robot.event("odometry_correction", **self.last_fix)
+
+    def _shift_record(self, at: OdoState, dtheta: float, dcoord: float, k: int) -> None:
+        """Apply the same correction to the record, so it stays continuous with the pose."""
+        out = []
+        for st in self._states:
+            x, y = turn_about(st.x, st.y, at.x, at.y, dtheta)
+            if k == 0:
+                x += dcoord
+            else:
+                y += dcoord
+            out.append(OdoState(st.t, x, y, st.h + dtheta, st.travel))
+        self._states = out

@@ -1,0 +1,185 @@
+"""Localization behaviours: localize_ultrasonic, localize_light, localize, set_pose.
+
+Each localization behaviour steps a routine (a generator, see moves.py) of
+the localizer modules once per tick. A routine that cannot finish raises
+LocalizationError; the behaviour then fails with that reason as its
+feedback message and a `localization_failed` event, and stops the wheels.
+The wheels also stop when the behaviour is preempted. The odometry
+corrector (if the robot has one) is paused while a routine turns the robot.
+"""
+from __future__ import annotations
+
+from executive import TILE_CM, Behaviour, Pose, Port, Status, corner_transform
+from executive.geometry import wrap360
+
+from .moves import LocalizationError
+
+EDGE = Port("edge", "str", "falling", "", "falling: the sweeps start facing open field and stop when the "
+            "wall appears; rising: they start facing the wall and stop when it disappears",
+            choices=("falling", "rising"))
+CORNER = Port("corner", "int", 0, "", "the start corner: 0 lower-left, 1 lower-right, 2 upper-right, "
+              "3 upper-left", min=0, max=3)
+FIELD_SIZE = Port("field_size", "point", (12, 12), "tiles", "field size in tiles [nx, ny]")
+
+
+def to_field(local: Pose, corner: int, field_size) -> Pose:
+    """A corner-local pose in the field frame."""
+    size = (int(round(field_size[0])), int(round(field_size[1])))
+    return corner_transform(corner, size)(local)
+
+
+def corner_start_guess(corner: int, field_size) -> Pose:
+    """Where a robot in this corner is before anything is measured: the centre of
+    the corner tile, heading north (so the estimate starts in the right corner)."""
+    p = to_field(Pose(0.5 * TILE_CM, 0.5 * TILE_CM, 0.0), corner, field_size)
+    return Pose(p.x_cm, p.y_cm, 0.0)
+
+
+class _RoutineBehaviour(Behaviour):
+    """Steps self.routine() once per tick; fails cleanly on LocalizationError or time-out."""
+
+    def routine(self):  # pragma: no cover - every subclass overrides
+        raise NotImplementedError
+        yield
+
+    def time_limit_s(self) -> float:
+        raise NotImplementedError
+
+    def initialise(self) -> None:
+        self.feedback_message = ""
+        self._gen = self.routine()
+        self._limit = self.time_limit_s()
+        self._deadline = self.clock.now() + self._limit
+        corrector = self.robot.modules.get("odometry_corrector")
+        if corrector is not None and hasattr(corrector, "pause"):
+            corrector.pause(self.name)
+
+    def update(self) -> Status:
+        if self.clock.now() > self._deadline:
+            return self._fail(f"did not finish within {self._limit:g} s (executive clock)")
+        try:
+            next(self._gen)
+        except StopIteration:
+            self.robot.drive(0.0, 0.0)
+            self._gen = None
+            return Status.SUCCESS
+        except LocalizationError as exc:
+            self._gen = None
+            return self._fail(str(exc))
+        return Status.RUNNING
+
+    def _fail(self, reason: str) -> Status:
+        self.robot.drive(0.0, 0.0)
+        self.feedback_message = reason
+        self.robot.event("localization_failed", node=self.name, reason=reason)
+        return Status.FAILURE
+
+    def terminate(self, new_status: Status) -> None:
+        if self.robot is None:
+            return
+        gen, self._gen = getattr(self, "_gen", None), None
+        if gen is not None:
+            gen.close()   # runs the routine's clean-up (recorders off)
+        self.robot.drive(0.0, 0.0)
+        corrector = self.robot.modules.get("odometry_corrector")
+        if corrector is not None and hasattr(corrector, "resume"):
+            corrector.resume(self.name)
+
+
+class LocalizeUltrasonic(_RoutineBehaviour):
+    TYPE = "localize_ultrasonic"
+    DESCRIPTION = ("heading from the corner walls' edges, then (position: true) the distances to both "
+                   "walls; sets the field pose for the corner")
+    PORTS = (EDGE,
+             Port("position", "bool", True, "", "also measure the distances to the two walls"),
+             CORNER, FIELD_SIZE)
+    REQUIRES = ("odometer", "ultrasonic_filter", "ultrasonic_localizer")
+
+    def time_limit_s(self) -> float:
+        return self.robot.module("ultrasonic_localizer").settings["timeout_s"]
+
+    def routine(self):
+        us = self.robot.module("ultrasonic_localizer")
+        corner, size = self.param("corner"), self.param("field_size")
+        if self.param("position"):
+            self.robot.set_pose(corner_start_guess(corner, size))
+        yield from us.heading_routine(self.robot, self.param("edge"), corner)
+        if self.param("position"):
+            yield from us.position_routine(self.robot, corner, size)
+            self.robot.record_localization(self.robot.pose, corner)
+
+
+def nearest_crossing(x_cm: float, y_cm: float, field_size, tile_cm: float = TILE_CM) -> tuple[float, float]:
+    """The gridline crossing nearest a point (gridlines k*T, k = 1 .. N-1)."""
+    def k(v, n):
+        return min(max(round(v / tile_cm), 1), int(round(n)) - 1) * tile_cm
+    return k(x_cm, field_size[0]), k(y_cm, field_size[1])
+
+
+class LocalizeLight(_RoutineBehaviour):
+    TYPE = "localize_light"
+    DESCRIPTION = ("drive to a gridline crossing (default: the one nearest the pose estimate), turn a "
+                   "full circle, fix position and heading from the four lines")
+    PORTS = (Port("crossing", "point", None, "tiles", "the crossing [x, y] (field frame); default: "
+                  "the crossing nearest the pose estimate"),
+             Port("move", "bool", True, "", "drive to the crossing first (false: turn where the robot is)"),
+             Port("corner", "int", -1, "", "corner recorded with the localization (-1: the one an earlier "
+                  "localization recorded, if any)", min=-1, max=3),
+             FIELD_SIZE)
+    REQUIRES = ("odometer", "colour_filter", "light_localizer")
+
+    def time_limit_s(self) -> float:
+        return self.robot.module("light_localizer").settings["timeout_s"]
+
+    def routine(self):
+        light = self.robot.module("light_localizer")
+        crossing = self.param("crossing")
+        if crossing is None:
+            p = self.robot.pose
+            target = nearest_crossing(p.x_cm, p.y_cm, self.param("field_size"))
+        else:
+            target = (crossing[0] * TILE_CM, crossing[1] * TILE_CM)
+        pose = yield from light.localize_routine(self.robot, target, self.param("move"))
+        corner = self.param("corner")
+        if corner < 0:   # a re-localization keeps the start corner an earlier one recorded
+            corner = (self.robot.localization or {}).get("corner", -1)
+        self.robot.record_localization(pose, corner)
+
+
+class Localize(_RoutineBehaviour):
+    TYPE = "localize"
+    DESCRIPTION = ("the corner routine: ultrasonic heading and rough position, drive to the crossing "
+                   "(1, 1) of the corner, light fix; sets the field pose for the start corner")
+    PORTS = (EDGE, CORNER, FIELD_SIZE)
+    REQUIRES = ("odometer", "ultrasonic_filter", "colour_filter", "ultrasonic_localizer", "light_localizer")
+
+    def time_limit_s(self) -> float:
+        return (self.robot.module("ultrasonic_localizer").settings["timeout_s"]
+                + self.robot.module("light_localizer").settings["timeout_s"])
+
+    def routine(self):
+        us = self.robot.module("ultrasonic_localizer")
+        light = self.robot.module("light_localizer")
+        corner, size = self.param("corner"), self.param("field_size")
+        self.robot.set_pose(corner_start_guess(corner, size))
+        yield from us.heading_routine(self.robot, self.param("edge"), corner)
+        yield from us.position_routine(self.robot, corner, size)
+        # the corner's first crossing: corner-local (T, T)
+        crossing = to_field(Pose(TILE_CM, TILE_CM, 0.0), corner, size)
+        pose = yield from light.localize_routine(self.robot, (crossing.x_cm, crossing.y_cm), move=True)
+        self.robot.record_localization(pose, corner)
+
+
+class SetPose(Behaviour):
+    TYPE = "set_pose"
+    DESCRIPTION = "set the pose estimate (e.g. a known start pose), then succeed"
+    PORTS = (Port("x", "float", description="x in tiles (field frame)", unit="tiles"),
+             Port("y", "float", description="y in tiles (field frame)", unit="tiles"),
+             Port("theta", "float", 0.0, "deg", "heading: 0 north, clockwise positive"))
+    REQUIRES = ("odometer",)
+
+    def update(self) -> Status:
+        pose = Pose(self.param("x") * TILE_CM, self.param("y") * TILE_CM, wrap360(self.param("theta")))
+        self.robot.set_pose(pose)
+        self.robot.event("set_pose", **pose.as_dict())
+        return Status.SUCCESS
