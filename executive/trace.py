@@ -6,14 +6,14 @@ Line types (documented in docs/trace.md):
           est: [x, y, theta], true: [x, y, theta] (simulation only)}
   event  {type, t, kind, ...}
   end    {type, t, status, reason, ticks}
-Each line is flushed when written, so a crash loses at most the current tick.
+Each line is one unbuffered write, so a crash loses at most the current tick.
 """
 from __future__ import annotations
 
 import copy
 import json
 import math
-from typing import Any, TextIO
+from typing import Any
 
 VERSION = 1
 _MISSING = object()
@@ -40,27 +40,28 @@ def dumps(obj: dict) -> str:
 
 
 class Trace:
-    def __init__(self, stream: TextIO | None):
+    """Unbuffered: each line is one write() to the file, so it is on disk
+    (in the OS) as soon as it is written and a crash loses at most the current tick."""
+
+    def __init__(self, stream=None):
         self.stream = stream
         self.lines = 0
 
     @classmethod
     def open(cls, path: str | None) -> "Trace":
-        return cls(open(path, "w", encoding="utf-8") if path else None)
+        return cls(open(path, "wb", buffering=0) if path else None)
 
     def write(self, obj: dict) -> None:
         if self.stream is None:
             return
-        self.stream.write(dumps(obj) + "\n")
-        self.stream.flush()
+        self.stream.write((dumps(obj) + "\n").encode("utf-8"))
         self.lines += 1
 
     def write_plain(self, obj: dict) -> None:
         """A line whose values are already JSON-ready (the hot path: one per tick)."""
         if self.stream is None:
             return
-        self.stream.write(json.dumps(obj, separators=(",", ":")) + "\n")
-        self.stream.flush()
+        self.stream.write((json.dumps(obj, separators=(",", ":")) + "\n").encode("ascii"))
         self.lines += 1
 
     def close(self) -> None:
