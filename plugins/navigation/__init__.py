@@ -1,0 +1,16 @@
+"""Navigation: the heading-hold navigator, pathfinders, the watchful pilot,
+obstacle avoiders, and the go_to / follow_path / face / return_to_start behaviours."""
+
+
+def register(registry) -> None:
+    from .avoiders import AStarAvoider, SwapAxesAvoider, WallFollowAvoider
+    from .behaviours import Face, FollowPath, GoTo, ReturnToStart
+    from .navigator import HeadingHoldNavigator
+    from .pathfinders import AStarPathfinder, AxisPathfinder, SegmentedPathfinder
+    from .pilot import WatchfulPilot
+
+    for module in (HeadingHoldNavigator, AxisPathfinder, SegmentedPathfinder, AStarPathfinder,
+                   WatchfulPilot, SwapAxesAvoider, AStarAvoider, WallFollowAvoider):
+        registry.add_module(module)
+    for behaviour in (GoTo, FollowPath, Face, ReturnToStart):
+        registry.add_behaviour(behaviour)

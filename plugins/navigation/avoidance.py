@@ -26,13 +26,17 @@ from .pathfinding import Point, TileGrid, astar_path, axis_path, segmented_path,
 
 def swap_axes_replan(pose: Pose, target: Point, original_order: str,
                      tile_cm: Optional[float] = None,
-                     blocked_half_angle_deg: float = 45.0) -> Optional[list[Point]]:
+                     blocked_half_angle_deg: float = 45.0,
+                     min_leg_cm: float = 1.0) -> Optional[list[Point]]:
     """The axis path from the pose with the axes in the other order.
 
     With tile_cm, the segmented path (a waypoint per tile). The obstacle is
     straight ahead, so a new path whose first leg still points within
     blocked_half_angle_deg of the robot's heading cannot avoid it: that
     happens when the robot was already on its last axis, and gives None.
+    Leading waypoints closer than min_leg_cm to the pose are dropped first:
+    a robot a hair off the target's x has no real x leg, and the direction
+    of such a leg says nothing about the obstacle.
     """
     start = (pose.x_cm, pose.y_cm)
     order = swap_order(original_order)
@@ -40,6 +44,8 @@ def swap_axes_replan(pose: Pose, target: Point, original_order: str,
         path = axis_path(start, target, order)
     else:
         path = segmented_path(start, target, tile_cm, order)
+    while len(path) > 1 and math.hypot(path[0][0] - start[0], path[0][1] - start[1]) < min_leg_cm:
+        path = path[1:]
     if not path:
         return path
     first_leg = heading_to(start[0], start[1], path[0][0], path[0][1])

@@ -44,6 +44,14 @@ def test_swap_on_the_last_leg_cannot_avoid():
     assert swap_axes_replan(Pose(90.0, 20.0, 90.0), (90.0, 60.0), "xy") == [(90.0, 60.0)]
 
 
+def test_swap_ignores_a_hairline_first_leg():
+    # driving north on a y-first path 0.05 cm off the target's x: the swapped (x-first) path's
+    # x leg is no leg at all, and its sideways direction must not pass for a way round
+    pose = Pose(90.05, 20.0, 0.0)
+    assert swap_axes_replan(pose, (90.0, 60.0), "yx") is None
+    assert swap_axes_replan(pose, (90.0, 60.0), "yx", min_leg_cm=0.01) == [(90.0, 20.0), (90.0, 60.0)]
+
+
 def test_swap_at_the_target_is_empty():
     assert swap_axes_replan(Pose(90.0, 60.0, 0.0), (90.0, 60.0), "yx") == []
 

@@ -1,0 +1,144 @@
+"""The crossbow's shot sequence on a model motor, and fire against the simulator."""
+import pytest
+
+from executive import wrap180
+from plugins.launcher.crossbow import Crossbow, ShotRun, with_return_to_rest
+from plugins.launcher.launcher_math import Step
+
+DT = 0.04
+
+
+class Motors:
+    """Two model motors: the speed follows the command within an acceleration limit, the
+    tachometer counts whole degrees (independent of the code under test)."""
+
+    def __init__(self, accel_dps2=20000.0, stuck=()):
+        self.angle = {"m1": 0.0, "m2": 0.0}
+        self.speed = {"m1": 0.0, "m2": 0.0}
+        self.accel, self.stuck = accel_dps2, stuck
+        self.trace = []
+
+    def tacho(self):
+        return {m: int(a // 1) for m, a in self.angle.items()}
+
+    def apply(self, speeds, dt=DT, substeps=8):
+        h = dt / substeps
+        for _ in range(substeps):
+            for m, cmd in speeds.items():
+                v = self.speed[m]
+                dv = max(-self.accel * h, min(self.accel * h, cmd - v))
+                self.speed[m] = 0.0 if m in self.stuck else v + dv
+                self.angle[m] += self.speed[m] * h
+            self.trace.append(dict(self.angle))
+
+
+def run_shot(bow, motors, t0=0.0, max_s=20.0):
+    shot = bow.shot(motors.tacho(), t0)
+    now = t0
+    while now < t0 + max_s:
+        speeds, done, error = shot.step(motors.tacho(), now)
+        motors.apply(speeds)
+        now += DT
+        if done or error:
+            motors.apply({"m1": 0.0, "m2": 0.0}, dt=0.2)   # let the motors come to rest
+            return done, error, now
+    raise AssertionError("the shot never ended")
+
+
+def test_return_to_rest_appends_the_opposite_net_moves():
+    steps = [Step("m2", 360.0, 400.0), Step("m2", -300.0, 400.0), Step("m1", -120.0, 300.0),
+             Step("m1", 200.0, 600.0)]
+    out = with_return_to_rest(steps, 250.0)
+    assert out[:4] == steps
+    assert out[4:] == [Step("m2", -60.0, 250.0), Step("m1", -80.0, 250.0)]
+    assert with_return_to_rest(steps[:2] + [Step("m2", -60.0, 1.0)], 250.0) == steps[:2] + [Step("m2", -60.0, 1.0)]
+
+
+def test_a_shot_passes_the_simulated_mechanism_thresholds_in_order():
+    # the default settings against the simulator's defaults (SimModel): cock at m2 >= 360,
+    # string free at m2 <= 90, load at m1 <= -120, trigger at m1 >= +90 (angles from rest)
+    bow, motors = Crossbow(), Motors()
+    done, error, _ = run_shot(bow, motors)
+    assert done and not error
+    events, cocked, free, loaded = [], False, False, False
+    for a in motors.trace:
+        if not cocked and a["m2"] >= 360.0:
+            cocked = True
+            events.append("cocked")
+        if cocked and not free and a["m2"] <= 90.0:
+            free = True
+            events.append("free")
+        if not loaded and a["m1"] <= -120.0:
+            loaded = True
+            events.append(("loaded", free))
+        if loaded and a["m1"] >= 90.0:
+            events.append(("fired", free))
+            break
+    assert events == ["cocked", "free", ("loaded", True), ("fired", True)]
+    # and both motors are back at rest (within a few degrees of overshoot)
+    assert abs(motors.angle["m1"]) < 5.0 and abs(motors.angle["m2"]) < 5.0
+
+
+def test_overshoot_is_not_carried_from_shot_to_shot():
+    bow, motors = Crossbow(approach_deg=0.1, min_dps=600.0), Motors(accel_dps2=8000.0)  # overshoots
+    t = 0.0
+    rests = []
+    for _ in range(5):
+        done, error, t = run_shot(bow, motors, t)
+        assert done and not error
+        rests.append(dict(motors.angle))
+    # each step may overshoot by a tick at speed plus the braking: 600 * 0.04 + 600² / (2 * 8000)
+    # = 46.5°. Goals are angles from the first shot's rest, so where the motors come to rest
+    # stays within one overshoot; steps measured from where the motor stands would add them up
+    overshoot = 600.0 * DT + 600.0 ** 2 / (2 * 8000.0)
+    for m in ("m1", "m2"):
+        assert all(abs(r[m]) < overshoot for r in rests)
+        assert all(r[m] < 0.0 for r in rests)   # the last step of each motor turns it backwards
+
+
+def test_a_stuck_motor_fails_the_shot_with_the_reason():
+    bow, motors = Crossbow(step_timeout_s=1.0), Motors(stuck=("m1",))
+    done, error, now = run_shot(bow, motors)
+    assert not done
+    assert "launcher motor m1 turned 0° of 135°" in error and "step 3 of 5" in error
+    # m2 cocked and unwound (about 1.3 s), then m1 had 1 s
+    assert now == pytest.approx(2.3, abs=0.3)
+
+
+def test_magazine_comes_from_the_settings_and_the_blackboard(run_behaviour, range_field):
+    r = run_behaviour("fire: {count: 2}", field=range_field, max_ticks=1000)
+    assert r.status == "SUCCESS", r.reason
+    assert r.stats["shots"] == 2
+    assert r.blackboard["balls"] == 3                      # the crossbow's 5, less two
+    assert r.robot.module("ball_launcher").magazine.count == 3
+    fired = [e for e in r.events if e.get("kind") == "fired"]
+    assert [e["balls_left"] for e in fired] == [4, 3]
+
+
+def test_fire_all_hits_a_target_at_the_range(run_behaviour, range_field):
+    # the world's magazine count (3) lands on the blackboard's 'balls'
+    r = run_behaviour("fire: {count: -1}", blackboard={"balls": 0}, field=range_field, balls=3,
+                      max_ticks=2000)
+    assert r.status == "SUCCESS", r.reason
+    assert r.stats["shots"] == 3 and r.stats["hits"] == 3
+    assert r.blackboard["balls"] == 0
+    shots = [e for e in r.events if e.get("kind") == "shot"]
+    assert [s["balls_left"] for s in shots] == [2, 1, 0]   # the simulator's own magazine
+
+
+def test_fire_more_than_the_magazine_fires_what_is_there_and_fails(run_behaviour, range_field):
+    r = run_behaviour("fire: {count: 3}", blackboard={"balls": 0}, field=range_field, balls=1,
+                      max_ticks=2000)
+    assert r.status == "FAILURE"
+    assert "the magazine is empty after 1 of 3 balls" in r.reason
+    assert r.stats["shots"] == 1 and r.blackboard["balls"] == 0
+    assert r.robot.commands["m1"] == 0.0 and r.robot.commands["m2"] == 0.0
+
+
+def test_fire_at_a_target_aims_first(run_behaviour, range_field):
+    # a target 150 cm away at 30° east of north: turn, then fire
+    r = run_behaviour("fire: {count: 1, target: [8.4606, 8.2622]}", field=range_field, max_ticks=2000)
+    assert r.status == "SUCCESS", r.reason
+    assert abs(wrap180(r.pose_true.theta_deg - 30.0)) < 1.0
+    shot = next(e for e in r.events if e.get("kind") == "shot")
+    assert abs(wrap180(shot["heading"] - 30.0)) < 1.0

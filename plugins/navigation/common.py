@@ -1,0 +1,78 @@
+"""Pieces the navigation modules and behaviours share: settings with their
+defaults, a point port checked against the field, the field's size.
+"""
+from __future__ import annotations
+
+from typing import Any, Iterable, Optional
+
+from executive import REQUIRED, TILE_CM, Port, PortError
+
+# The largest field the ground-station link can describe (FIELD_X / FIELD_Y ≤ 64 tiles).
+MAX_FIELD_TILES = 64.0
+DEFAULT_FIELD_TILES = (12, 12)
+
+
+def with_defaults(ports: Iterable[Port], settings: dict) -> dict:
+    """The settings, each missing one at its port's default (a config fills them; Python may not)."""
+    out = {p.name: p.default for p in ports if not p.required}
+    out.update(settings)
+    return out
+
+
+class FieldPoint(Port):
+    """A point [x, y] (or a list of them) in tiles whose coordinates must lie within [min, max].
+
+    The engine's Port applies min/max to numbers only; this subclass applies
+    them to each coordinate, so a point that is off every field (negative,
+    or beyond MAX_FIELD_TILES) is rejected when the mission loads, and a
+    "${key}" value is checked the same way when the node starts. The actual
+    field is only known when the mission runs: see off_field().
+    """
+
+    def coerce(self, value: Any) -> Any:
+        out = super().coerce(value)
+        points = [out] if self.type == "point" else out
+        for k, (x, y) in enumerate(points):
+            name = self.name if self.type == "point" else f"{self.name}[{k}]"
+            for axis, v in (("x", x), ("y", y)):
+                if (self.min is not None and v < self.min) or (self.max is not None and v > self.max):
+                    raise PortError(f"'{name}' {axis} = {v:g} tiles is off the field "
+                                    f"(must be within {self.min:g}..{self.max:g} tiles)")
+        return out
+
+
+def field_point(name: str, description: str, default: Any = REQUIRED,
+                points: bool = False) -> FieldPoint:
+    return FieldPoint(name, "points" if points else "point", default, "tiles", description,
+                      min=0.0, max=MAX_FIELD_TILES)
+
+
+FIELD_TILES_PORT = Port("field_tiles", "any", None, "tiles",
+                        "field size [nx, ny]; null: the pathfinder's field_tiles setting. "
+                        "Give \"${field_size}\" to use the map information")
+
+
+def parse_field_tiles(value: Any) -> tuple[int, int]:
+    """[nx, ny] as two whole numbers of tiles >= 1, or ValueError saying why."""
+    if (not isinstance(value, (list, tuple)) or len(value) != 2
+            or any(isinstance(v, bool) or not isinstance(v, (int, float)) or v != int(v) or v < 1
+                   for v in value)):
+        raise ValueError(f"the field size must be [nx, ny] in whole tiles >= 1, got {value!r}")
+    return int(value[0]), int(value[1])
+
+
+def off_field(point_cm: tuple[float, float], field_tiles: tuple[int, int],
+              tile_cm: float = TILE_CM) -> Optional[str]:
+    """Why a point is not on the field (walls included), or None when it is."""
+    x, y = point_cm
+    w, h = field_tiles[0] * tile_cm, field_tiles[1] * tile_cm
+    if 0.0 <= x <= w and 0.0 <= y <= h:
+        return None
+    return (f"[{x / tile_cm:g}, {y / tile_cm:g}] tiles is outside the "
+            f"{field_tiles[0]} x {field_tiles[1]} tile field")
+
+
+def fmt_point(point_cm: tuple[float, float], tile_cm: float = TILE_CM) -> str:
+    """A point for messages: tiles and centimetres."""
+    return (f"[{point_cm[0] / tile_cm:.2f}, {point_cm[1] / tile_cm:.2f}] tiles "
+            f"({point_cm[0]:.1f}, {point_cm[1]:.1f} cm)")
