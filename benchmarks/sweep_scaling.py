@@ -1,0 +1,64 @@
+"""Sweep throughput: the competition mission over randomized layouts.
+
+1. N trials (default 200) with 2 jobs: wall time (target < 180 s on 2 cores),
+   success rate (target >= 99 %), final position error at the start corner
+   (target p95 <= 2 cm), and the failures explained.
+2. The first M trials (default 40) with 1 job and with 2 jobs: speed-up
+   (target >= 1.8).
+Prints tables, then {"trials", "wall_2jobs_s", "success_rate", "pos_p95_cm",
+"speedup_2_vs_1"}.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, ROOT)
+
+from executive.sweep import TrialSpec, print_table, run_sweep, summarize, write_sweep  # noqa: E402
+
+MISSION = os.path.join(ROOT, "missions", "competition.yaml")
+ROBOT = os.path.join(ROOT, "missions", "robots", "sim.yaml")
+
+
+def specs(n: int, seed: int = 1):
+    return [TrialSpec(MISSION, ROBOT, seed + i, {"driver": {"randomize": True}}) for i in range(n)]
+
+
+def timed(n: int, jobs: int):
+    t0 = time.perf_counter()
+    records = run_sweep(specs(n), jobs, progress=False)
+    return records, time.perf_counter() - t0
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("-n", type=int, default=200)
+    ap.add_argument("-m", type=int, default=40, help="trials for the speed-up measurement")
+    ap.add_argument("--out", default=os.path.join(ROOT, "out", "bench_sweep"))
+    a = ap.parse_args()
+
+    records, wall2 = timed(a.n, 2)
+    s = summarize("competition", records, wall2, 2, f"istallion sim {os.path.relpath(MISSION, ROOT)} "
+                  f"--set driver.randomize=true")
+    write_sweep(s, a.out)
+    print_table(s)
+    for f in s["failures"]:
+        print(f"  seed {f['seed']}: {f['reason']}")
+    _, wall1m = timed(a.m, 1)
+    _, wall2m = timed(a.m, 2)
+    speedup = wall1m / wall2m
+    print(f"\n{'trials':>8}{'1 job (s)':>12}{'2 jobs (s)':>12}{'speed-up':>10}")
+    print(f"{a.m:>8}{wall1m:>12.1f}{wall2m:>12.1f}{speedup:>10.2f}")
+    print(f"{a.n} trials with 2 jobs: {wall2:.1f} s (target < 180 s)")
+    pos = s["errors"].get("pos_error_cm", {})
+    print(json.dumps({"trials": a.n, "wall_2jobs_s": round(wall2, 1), "success_rate": s["success_rate"],
+                      "pos_p95_cm": pos.get("p95"), "speedup_2_vs_1": round(speedup, 3)}))
+
+
+if __name__ == "__main__":
+    main()
