@@ -103,7 +103,7 @@ def run_sweep(specs: list[TrialSpec], jobs: int, scheduler: str | None = None, p
         except ImportError:
             raise IStallionError("--scheduler needs the dask extra: pip install 'istallion[dask]'") from None
         try:
-            client = Client(scheduler, timeout=10)
+            client = Client(scheduler, timeout=5)
         except Exception as exc:
             raise IStallionError(f"--scheduler {scheduler}: cannot connect: {exc}") from None
         try:
