@@ -5,7 +5,7 @@ Runs on stock ev3dev (stretch: Python 3.5.3, python3-ev3dev2 2.1.0) with the
 standard library and ev3dev2 only. It is one file so it is one file to copy:
 
     scp brick_agent.py robot@ev3dev.local:
-    ssh robot@ev3dev.local python3 brick_agent.py --port 8765 --watchdog 0.5
+    ssh -t robot@ev3dev.local python3 brick_agent.py --port 8765 --watchdog 0.5
 
 This file holds three things, used by both connections of the ev3 driver:
 
@@ -430,15 +430,18 @@ class AgentServer(object):
         self.sysfs_root = sysfs_root
         self.watchdog_stops = 0
         self.session = None
+        self.signals = None
         self.listener = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
         self.listener.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         self.listener.bind((host, port))
         self.listener.listen(2)
         self.address = self.listener.getsockname()
 
-    def serve_forever(self):
+    def serve_forever(self, signals=None):
+        """Serve until a signal arrives (see _Signals); the motors stop on the way out."""
+        self.signals = signals
         try:
-            while True:
+            while signals is None or signals.received is None:
                 self.serve_once()
         finally:
             self.shutdown()
@@ -447,11 +450,17 @@ class AgentServer(object):
         """Wait for one event (a client, a request, the watchdog) and handle it."""
         session = self.session
         readable = [self.listener] + ([session.sock] if session else [])
+        if self.signals is not None:
+            readable.append(self.signals.wake_fd)
         timeout = max_wait
         if session is not None and session.devices is not None and not session.tripped:
             left = max(0.0, session.last_request + self.watchdog_s - time.monotonic())
             timeout = left if timeout is None else min(timeout, left)
         ready = select.select(readable, [], [], timeout)[0]
+        if self.signals is not None and self.signals.wake_fd in ready:
+            self.signals.drain()
+            if self.signals.received is not None:
+                return  # serve_forever leaves and stops the motors
         if self.listener in ready:
             self._accept()
         if session is not None and session is self.session and session.sock in ready:
@@ -567,8 +576,36 @@ class _Shutdown(BaseException):
     pass
 
 
-def _on_signal(signum, frame):
-    raise _Shutdown(signum)
+class _Signals(object):
+    """SIGTERM, SIGINT, SIGHUP as an exit request the server cannot miss.
+
+    The handler raises _Shutdown to break out of whatever is running, but an
+    exception raised from a handler can be lost: one that fires while a file
+    object is being finalized (ev3dev2's attribute files, when devices are
+    released) is silently dropped by io. So the handler also records the
+    signal, and signal.set_wakeup_fd puts a byte on a pipe that the server's
+    select() watches: the loop ends on the record either way.
+    """
+
+    def __init__(self):
+        self.received = None
+        self.wake_fd, self._write_fd = os.pipe()
+        os.set_blocking(self.wake_fd, False)
+        os.set_blocking(self._write_fd, False)
+        signal.set_wakeup_fd(self._write_fd)
+
+    def handler(self, signum, frame):
+        if self.received is not None:
+            return  # already on the way out: let the shutdown finish
+        self.received = signum
+        raise _Shutdown(signum)
+
+    def drain(self):
+        try:
+            while os.read(self.wake_fd, 512):
+                pass
+        except OSError:
+            pass
 
 
 def main(argv=None):
@@ -583,26 +620,27 @@ def main(argv=None):
         parser.error("--watchdog must be > 0")
     root = args.fake_sysfs
     atexit.register(stop_every_motor, root)
+    signals = _Signals()
     for name in ("SIGTERM", "SIGINT", "SIGHUP"):
         signum = getattr(signal, name, None)
         # under nohup SIGHUP arrives ignored: keep it so, the agent outlives the ssh session
         if signum is not None and signal.getsignal(signum) != signal.SIG_IGN:
-            signal.signal(signum, _on_signal)
-    stop_every_motor(root)  # whatever a previous program left running
+            signal.signal(signum, signals.handler)
     try:
-        server = AgentServer(args.host, args.port, args.watchdog, root)
-    except OSError as exc:
-        _log("cannot listen on {}:{}: {}".format(args.host, args.port, exc))
-        return 2
-    print("brick agent listening on {}:{} (watchdog {:.2f} s)".format(
-        server.address[0], server.address[1], args.watchdog))
-    sys.stdout.flush()
-    try:
-        server.serve_forever()
-    except _Shutdown as sig:
-        _log("signal {}: motors stopped, exiting".format(sig.args[0]))
-    except KeyboardInterrupt:
+        stop_every_motor(root)  # whatever a previous program left running
+        try:
+            server = AgentServer(args.host, args.port, args.watchdog, root)
+        except OSError as exc:
+            _log("cannot listen on {}:{}: {}".format(args.host, args.port, exc))
+            return 2
+        print("brick agent listening on {}:{} (watchdog {:.2f} s)".format(
+            server.address[0], server.address[1], args.watchdog))
+        sys.stdout.flush()
+        server.serve_forever(signals)
+    except (_Shutdown, KeyboardInterrupt):
         pass
+    if signals.received is not None:
+        _log("signal {}: motors stopped, exiting".format(signals.received))
     return 0
 
 

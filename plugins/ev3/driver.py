@@ -14,6 +14,13 @@ classes) on the brick side:
   applied. So one control cycle (read, tick, command) is exactly one round
   trip, and a command reaches the motors at the next cycle's read.
 
+Under `istallion sim --fake-sysfs` the engine hands the driver the
+simulator's world (`attach_simulated_world`) before `start()`: the driver
+builds a fake ev3dev sysfs tree (fakesys.py) that the world writes, points
+the device layer at it (local) or starts brick_agent.py on 127.0.0.1 against
+it (agent), and `advance(dt)` plays the kernel's tick (apply the motors'
+writes, step the world, publish positions and sensor values).
+
 Tachometers read whole degrees since `start()` (the first reading is the
 zero). Speeds are deg/s of the motor shaft, positive forward (m1: clockwise);
 motors mounted the other way round go in `reversed_motors`.
@@ -21,7 +28,13 @@ motors mounted the other way round go in `reversed_motors`.
 from __future__ import annotations
 
 import os
+import select
+import shutil
+import signal
 import socket
+import subprocess
+import sys
+import tempfile
 import time
 
 from executive import MOTORS, Driver
@@ -29,8 +42,9 @@ from executive import DriverError
 from executive import Port, PortError, validate_values
 from executive import SensorFrame
 
-from .brick_agent import (DEFAULT_PORT, MOTOR_ROLES, DeviceError, Ev3Devices, LineBuffer,
+from .brick_agent import (DEFAULT_PORT, MOTOR_ROLES, ROLES, DeviceError, Ev3Devices, LineBuffer,
                           ProtocolError, encode_message)
+from .fakesys import DRIVER_FOR_ROLE, FakeDevice, FakeSysfs, layout_for_ports
 
 MOTOR_PORTS = ("outA", "outB", "outC", "outD", "")
 SENSOR_PORTS = ("in1", "in2", "in3", "in4", "")
@@ -39,6 +53,8 @@ PORT_SETTINGS = {"left_motor": "left", "right_motor": "right", "m1": "m1", "m2":
                  "ultrasonic": "ultrasonic", "colour_left": "colour_left",
                  "colour_right": "colour_right"}
 START_HINT = "start it on the brick: python3 brick_agent.py --port {port} --watchdog 0.5"
+AGENT_SCRIPT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "brick_agent.py")
+SIM_AGENT_WATCHDOG_S = 0.5   # as on a brick
 
 
 def _port(name, default, choices, what):
@@ -73,8 +89,21 @@ class Ev3Driver(Driver):
         Port("reversed_motors", "list", [], "", "motors mounted so that positive speed turns "
              "them backwards (left, right, m1, m2): command and tachometer are negated",
              allow_ref=False),
-        Port("fake_sysfs", "str", "", "", "local only: path of a fake ev3dev sysfs tree to use "
-             "instead of /sys/class (tests, simulation)", allow_ref=False),
+        Port("fake_sysfs", "str", "", "", "local only: path of a fake ev3dev sysfs tree of your own "
+             "to use instead of /sys/class (tests; istallion sim --fake-sysfs builds its own, see "
+             "sim_tree)", allow_ref=False),
+        # -- only under `istallion sim --fake-sysfs` (ignored on a robot) --
+        Port("sim_agent", "str", "spawn", "", "istallion sim --fake-sysfs with connection agent: "
+             "spawn starts brick_agent.py on 127.0.0.1 against the simulated tree; connect uses an "
+             "agent already running at agent_host:agent_port with --fake-sysfs on sim_tree",
+             choices=("spawn", "connect"), allow_ref=False),
+        Port("sim_tree", "str", "", "", "istallion sim --fake-sysfs: directory (new or empty) where "
+             "the simulated sysfs tree is built and kept; \"\" = a temporary one, removed at the end",
+             allow_ref=False),
+        Port("sim_wiring", "dict", {}, "", "istallion sim --fake-sysfs: what the simulated brick has "
+             "at a port where it differs from the port map, port -> device role, e.g. "
+             "{in1: colour_left} (\"\" = nothing plugged in); to try the start-up check",
+             allow_ref=False),
     )
 
     def __init__(self, **settings):
@@ -89,8 +118,15 @@ class Ev3Driver(Driver):
         if settings["fake_sysfs"] and settings["connection"] != "local":
             raise DriverError("driver ev3: fake_sysfs applies to connection: local; for the agent "
                               "start brick_agent.py with --fake-sysfs PATH")
+        _check_wiring(settings["sim_wiring"])
         super().__init__(**settings)
         self.ports = {role: settings[name] for name, role in PORT_SETTINGS.items()}
+        # against a simulated world (istallion sim --fake-sysfs)
+        self._world = None
+        self._fake: FakeSysfs | None = None
+        self._temp_dir: str | None = None            # ours to remove at close
+        self._agent_proc: subprocess.Popen | None = None
+        self._agent_log = None                       # the spawned agent's stderr
         self._devices: Ev3Devices | None = None
         self._link: _AgentLink | None = None
         self._speeds: dict[str, float] = {}      # the last speed commanded per motor
@@ -100,14 +136,109 @@ class Ev3Driver(Driver):
 
     @property
     def where(self) -> str:
+        if self._link is not None:
+            return f"{self._link.host}:{self._link.port}"
         s = self.settings
         return f"{s['agent_host']}:{s['agent_port']}"
+
+    @property
+    def sim_tree(self) -> str | None:
+        """Root of the simulated sysfs tree, when running against a simulated world."""
+        return self._fake.root if self._fake is not None else None
+
+    # -- against a simulated world -------------------------------------------------
+    def attach_simulated_world(self, world) -> None:
+        """Build the fake sysfs tree the world writes; start() then opens it
+        (local) or serves it through a brick agent on loopback (agent)."""
+        if world is None:
+            raise DriverError("driver ev3: the simulator offered no world to run against")
+        s = self.settings
+        if s["fake_sysfs"]:
+            raise DriverError("driver ev3: fake_sysfs names a tree of your own; under istallion sim "
+                              "--fake-sysfs the simulator builds the tree (see sim_tree)")
+        if self._fake is not None:
+            raise DriverError("driver ev3: already attached to a simulated world")
+        root = s["sim_tree"]
+        if s["connection"] == "agent" and s["sim_agent"] == "connect" and not root:
+            raise DriverError("driver ev3: sim_agent: connect needs sim_tree, the directory your "
+                              "agent serves (brick_agent.py --fake-sysfs DIR)")
+        if root:
+            if os.path.exists(root) and (not os.path.isdir(root) or os.listdir(root)):
+                raise DriverError(f"driver ev3: sim_tree {root!r} must be a new or empty directory")
+        else:
+            self._temp_dir = tempfile.mkdtemp(prefix="istallion-ev3-")
+            root = os.path.join(self._temp_dir, "sys-class")
+        self._fake = FakeSysfs(root, self._sim_layout(), world=world)
+        self._world = world
+
+    def _sim_layout(self) -> dict:
+        """The devices at the simulated brick's ports: the port map, changed by sim_wiring."""
+        layout = layout_for_ports(self.ports)
+        for port, role in self.settings["sim_wiring"].items():
+            if role:
+                layout[port] = FakeDevice(DRIVER_FOR_ROLE[role], role)
+            else:
+                layout.pop(port, None)
+        return layout
+
+    def advance(self, dt: float) -> None:
+        """The kernel's tick on the simulated tree: apply what ev3dev2 wrote,
+        step the world by dt, publish. On a real brick time just passes."""
+        if self._fake is not None:
+            self._fake.sync(self._world, dt)
+
+    def _spawn_agent(self) -> int:
+        """Start brick_agent.py on 127.0.0.1 against the simulated tree; its port."""
+        s = self.settings
+        self._agent_log = tempfile.TemporaryFile()
+        # its own session: a Ctrl-C reaches the executive, which stops the agent at close()
+        self._agent_proc = subprocess.Popen(
+            [sys.executable, AGENT_SCRIPT, "--host", "127.0.0.1", "--port", "0",
+             "--watchdog", str(SIM_AGENT_WATCHDOG_S), "--fake-sysfs", self._fake.root],
+            stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=self._agent_log,
+            start_new_session=True, preexec_fn=_die_with_parent)
+        out = self._agent_proc.stdout
+        ready = select.select([out], [], [], max(s["connect_timeout_s"], 5.0))[0]
+        line = out.readline().decode(errors="replace") if ready else ""
+        prefix = "brick agent listening on 127.0.0.1:"
+        if not line.startswith(prefix):
+            said = self._agent_said()
+            raise DriverError("driver ev3: the brick agent for the simulated tree did not start"
+                              + (f" ({said})" if said else ""))
+        return int(line[len(prefix):].split()[0])
+
+    def _agent_said(self) -> str:
+        """The spawned agent's last line on stderr (why it stopped)."""
+        if self._agent_log is None:
+            return ""
+        if self._agent_proc is not None and self._agent_proc.poll() is None:
+            time.sleep(0.05)
+        self._agent_log.seek(0)
+        lines = self._agent_log.read().decode(errors="replace").strip().splitlines()
+        return lines[-1] if lines else ""
+
+    def _stop_spawned_agent(self) -> None:
+        proc = self._agent_proc
+        if proc is None:
+            return
+        self._agent_proc = None
+        if proc.poll() is None:
+            proc.send_signal(signal.SIGTERM)   # it stops every motor and exits
+            try:
+                proc.wait(5)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait(5)
+        proc.stdout.close()
+        if self._agent_log is not None:
+            self._agent_log.close()
+            self._agent_log = None
 
     # -- Driver ---------------------------------------------------------------
     def start(self) -> None:
         s = self.settings
         if s["connection"] == "local":
-            root = s["fake_sysfs"] or None
+            root = self.sim_tree or s["fake_sysfs"] or None
             if root and not os.path.isdir(root):
                 raise DriverError(f"driver ev3: fake_sysfs {root!r} is not a directory")
             devices = Ev3Devices(self.ports, s["stop_action"], s["reversed_motors"], root)
@@ -121,8 +252,10 @@ class Ev3Driver(Driver):
             self._devices = devices
             self._frame = self._to_frame(devices.sample())
             return
-        link = _AgentLink(s["agent_host"], s["agent_port"], s["connect_timeout_s"],
-                          s["reply_timeout_s"])
+        host, port = s["agent_host"], s["agent_port"]
+        if self._fake is not None and s["sim_agent"] == "spawn":
+            host, port = "127.0.0.1", self._spawn_agent()
+        link = _AgentLink(host, port, s["connect_timeout_s"], s["reply_timeout_s"])
         link.connect()
         self._link = link
         reply = self._request({"op": "hello", "ports": self.ports, "stop_action": s["stop_action"],
@@ -167,9 +300,20 @@ class Ev3Driver(Driver):
         if self._link is not None:
             self._link.close()
             self._link = None
+        self._stop_spawned_agent()
+        if self._fake is not None:
+            self._fake.close()
+            self._fake = None
+        if self._temp_dir is not None:
+            shutil.rmtree(self._temp_dir, ignore_errors=True)
+            self._temp_dir = None
 
     def stats(self) -> dict:
-        return {"agent_watchdog_stops": self.watchdog_stops} if self._link is not None else {}
+        out = {"agent_watchdog_stops": self.watchdog_stops} if self._link is not None else {}
+        if self._fake is not None:
+            # writes a real kernel would have refused (bad modes, unmodelled commands)
+            out["fake_sysfs_errors"] = len(self._fake.errors)
+        return out
 
     # -- helpers --------------------------------------------------------------
     def _guard(self, fn, *args):
@@ -190,12 +334,40 @@ class Ev3Driver(Driver):
             raise DriverError(f"brick agent at {self.where}: {reply.get('error', 'no reason given')}")
         return reply
 
-    @staticmethod
-    def _to_frame(reading: dict) -> SensorFrame:
-        return SensorFrame(t=float(reading["t"]),
+    def _to_frame(self, reading: dict) -> SensorFrame:
+        # the brick's clock; against a simulated world the brick lives on the world's
+        t = getattr(self._world, "time", None) if self._world is not None else None
+        return SensorFrame(t=float(reading["t"] if t is None else t),
                            tacho_deg={m: int(v) for m, v in reading["tacho"].items()},
                            ultrasonic_cm=reading.get("ultrasonic_cm"),
                            colour={side: float(v) for side, v in reading["colour"].items()})
+
+
+def _check_wiring(wiring: dict) -> None:
+    """sim_wiring: port -> device role ("" = empty); motors on out ports, sensors on in ports."""
+    problems = []
+    for port, role in wiring.items():
+        if port not in MOTOR_PORTS[:-1] + SENSOR_PORTS[:-1]:
+            problems.append(f"{port!r} is not a port (outA..outD, in1..in4)")
+        elif role != "" and role not in ROLES:
+            problems.append(f"{port}: {role!r} is not a device role ({', '.join(ROLES)}, or \"\")")
+        elif role and (role in MOTOR_ROLES) != (port in MOTOR_PORTS):
+            kind = "motor" if role in MOTOR_ROLES else "sensor"
+            problems.append(f"{port}: the {role} device is a {kind} and does not fit this port")
+    if problems:
+        raise DriverError("driver ev3: sim_wiring: " + "; ".join(problems))
+
+
+def _die_with_parent() -> None:
+    """In a spawned agent: get SIGTERM when the executive dies (Linux), so a
+    killed simulation leaves no agent behind; the agent stops its motors on it."""
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM)   # PR_SET_PDEATHSIG
+        except Exception:
+            pass
 
 
 class _AgentLink:

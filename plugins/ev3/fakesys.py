@@ -183,6 +183,20 @@ def decode_command(content: str) -> str | None:
     return text
 
 
+def pending_commands(root: str) -> dict[str, str | None]:
+    """Per motor port, the command ev3dev2 wrote into a tree since its last
+    tick (what the kernel would act on next), or None. Reads the files only,
+    so it works on a tree whose FakeSysfs is gone (a killed simulation)."""
+    out = {}
+    motors = os.path.join(root, "tacho-motor")
+    for name in sorted(os.listdir(motors)):
+        with open(os.path.join(motors, name, "address")) as f:
+            port = f.read().strip().split(":")[-1]
+        with open(os.path.join(motors, name, "command")) as f:
+            out[port] = decode_command(f.read())
+    return out
+
+
 @dataclass
 class _Motor:
     port: str
