@@ -218,7 +218,8 @@ def _summary(mission_path, mission, result, seed, config) -> dict:
         "mission": mission.name, "mission_file": mission_path, "robot": config.name, "seed": seed,
         "status": result.status, "success": result.success, "reason": result.reason,
         "sim_time_s": result.sim_time_s, "wall_time_s": round(result.wall_time_s, 3),
-        "ticks": result.ticks, "pose_true": result.pose_true, "pose_est": result.pose_est,
+        "ticks": result.ticks, "started": result.started,
+        "pose_true": result.pose_true, "pose_est": result.pose_est,
         "shots": result.stats.get("shots", 0), "hits": result.stats.get("hits", 0),
         "collisions": result.stats.get("collisions", 0),
     }
@@ -261,7 +262,7 @@ def run_mission(args, registry, simulate: bool) -> int:
     except Exception as exc:  # a picture must never cost the recorded run
         print(f"istallion: could not draw the trajectory: {exc}", file=sys.stderr)
     line = f"{mission.name}: {result.status} ({result.reason}) in {result.sim_time_s:.1f} s"
-    if "error" in summary:
+    if "error" in summary and result.ticks:
         line += (f"; final error {summary['error']['position_cm']:.2f} cm, "
                  f"{summary['error']['heading_deg']:.2f}°")
     print(line)
@@ -269,6 +270,8 @@ def run_mission(args, registry, simulate: bool) -> int:
     if result.errors:
         for e in result.errors:
             print(f"istallion: {e}", file=sys.stderr)
+    if not result.started:
+        return EXIT_BAD_INPUT
     return EXIT_OK if result.success else EXIT_FAILED
 
 

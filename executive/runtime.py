@@ -39,6 +39,7 @@ class RunResult:
     history: dict = field(default_factory=dict)
     errors: list = field(default_factory=list)
     overruns: int = 0
+    started: bool = True  # False: the robot never came up (wrong device, no agent): bad input
 
     @property
     def success(self) -> bool:
@@ -136,6 +137,7 @@ class Runner:
         old_handlers = _install_signal_handlers()
         driver = robot.driver
         applied: dict = {}
+        started = False  # the driver came up; a failure before is a setup problem (bad input)
         try:
             trace.write({"type": "start", "version": 1, "mission": self.mission.name, "robot": cfg.name,
                          "seed": self.seed, "period_s": period, "tick_every": tick_every,
@@ -143,6 +145,7 @@ class Runner:
                          "nodes": [[n.name, type(n).__name__, n.parent.name if n.parent else None]
                                    for n in root.iterate()]})
             driver.start()
+            started = True
             initial = prepare_blackboard(self.mission, robot, self.initial)
             if self.instructions is not None and robot.has("link"):
                 robot.module("link").deliver(self.instructions)
@@ -243,7 +246,7 @@ class Runner:
                          pose_est=est.as_dict() if est else None,
                          pose_true=truth.as_dict() if truth else None, stats=stats,
                          localization=robot.localization, history=history, errors=errors,
-                         overruns=getattr(clock, "overruns", 0))
+                         overruns=getattr(clock, "overruns", 0), started=started)
 
 
 def _sample(history, now, robot, driver) -> None:

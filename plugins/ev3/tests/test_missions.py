@@ -134,8 +134,8 @@ def test_the_competition_runs_through_the_brick_agent(tmp_path):
 def test_a_wrong_device_at_a_port_stops_the_start_with_one_line_naming_the_port(robot, who, tmp_path):
     run = _cli("sim", "missions/localize.yaml", "--robot", f"missions/robots/{robot}", "--fake-sysfs",
                "--set", "driver.sim_wiring={in1: colour_left}", "--out", str(tmp_path))
-    # the engine reports a DriverError from start() as a failed run: exit 1
-    assert run.returncode == 1, run.stderr
+    # the robot does not match its config: bad input, exit 2 (the summary is still written)
+    assert run.returncode == 2, run.stderr
     lines = run.stderr.splitlines()
     assert len(lines) == 1, run.stderr
     assert lines[0].startswith("istallion: " + who)
@@ -153,7 +153,7 @@ def test_run_from_a_computer_without_an_agent_says_how_to_start_it(tmp_path):
     run = _cli("run", "missions/competition.yaml", "--robot", "missions/robots/ev3.yaml",
                "--set", "driver.agent_host=127.0.0.1", "--set", f"driver.agent_port={port}",
                "--out", str(tmp_path))
-    assert run.returncode == 1
+    assert run.returncode == 2
     assert run.stderr.splitlines() == [
         f"istallion: cannot reach the brick agent at 127.0.0.1:{port} ([Errno 111] Connection refused); "
         f"start it on the brick: python3 brick_agent.py --port {port} --watchdog 0.5"]
