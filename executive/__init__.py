@@ -6,6 +6,7 @@ from .clock import Clock, SimClock, WallClock
 from .config import RobotConfig, load_robot_config
 from .driver import MOTORS, Driver
 from .errors import DriverError, IStallionError, SourceError, SourceErrors
+from .instructions import Instructions, load_instructions
 from .geometry import TILE_CM, Pose, advance, bearing_deg, corner_transform, tiles_to_cm, wrap180, wrap360
 from .mission import Mission, load_mission
 from .modules import ROLES, Link, Module
@@ -21,6 +22,6 @@ __all__ = [
     "Mission", "load_mission", "ROLES", "Link", "Module", "REQUIRED", "Port", "PortError", "check_mapping",
     "ConfigKind", "Registry", "default_registry", "Geometry", "Robot", "SensorFrame", "Where",
     "load_file", "where_item", "where_key", "where_value", "where_of", "plain", "did_you_mean",
-    "validate_values",
+    "validate_values", "Instructions", "load_instructions",
 ]
 __version__ = "0.1.0"

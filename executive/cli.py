@@ -173,6 +173,11 @@ def _load_run_inputs(args, registry, need_sim: bool):
         role, key, value = _parse_set(item, config)
         overrides.setdefault(role, {})[key] = value
     link_url = getattr(args, "link", None)
+    if instructions is not None and not link_url and "link" not in config.modules \
+            and registry.modules.get("link") and need_sim and not getattr(args, "no_link", False):
+        # the embedded default: the instructions travel over a real link on loopback,
+        # sent by an in-process ground station
+        link_url = "udpin:127.0.0.1:0"
     if link_url:
         if "link" not in config.modules:
             impls = registry.modules.get("link", {})
@@ -180,6 +185,11 @@ def _load_run_inputs(args, registry, need_sim: bool):
                 raise IStallionError("--link: no link implementation is installed")
             config = config.with_module("link", impls[sorted(impls)[0]])
         overrides.setdefault("link", {})["url"] = link_url
+    if getattr(args, "allow_unsigned_fire", False):
+        if "link" not in config.modules:
+            raise IStallionError("--allow-unsigned-fire: the robot config has no link")
+        if any(p.name == "allow_unsigned_fire" for p in config.modules["link"].cls.PORTS):
+            overrides.setdefault("link", {})["allow_unsigned_fire"] = True
     initial = {}
     if instructions is not None:
         # checked against the mission either way; with a link they travel over it
@@ -347,6 +357,9 @@ def build_parser(registry) -> argparse.ArgumentParser:
         sp.add_argument("--instructions", help="instructions file (parameters, waypoints)")
         sp.add_argument("--max-time", type=float, dest="max_time", help="fail after this many seconds")
         sp.add_argument("--link", help="vehicle-side MAVLink URL; wait for a ground station")
+        sp.add_argument("--no-link", action="store_true", dest="no_link",
+                        help="with --instructions: put them straight on the blackboard instead of sending "
+                             "them over a loopback link")
         sp.add_argument("--set", action="append", metavar="ROLE.KEY=VALUE",
                         help="override one module setting, e.g. --set driver.slip_sigma=0")
         if sim:
@@ -392,6 +405,13 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_BAD_INPUT
     for line in registry.broken:
         print(f"istallion: warning: {line}", file=sys.stderr)
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if argv and argv[0] in registry.commands:  # a plugin's command parses its own options
+        try:
+            return registry.commands[argv[0]](argv[1:])
+        except KeyboardInterrupt:
+            print("istallion: interrupted", file=sys.stderr)
+            return EXIT_FAILED
     parser = build_parser(registry)
     args = parser.parse_args(argv)
     try:

@@ -63,6 +63,9 @@ class Module:
     def reset(self) -> None:
         """Forget run state (a new run or test starts)."""
 
+    def finish(self, status: str, reason: str) -> None:
+        """The run ended (SUCCESS / FAILURE / …, with why); called before the trace closes."""
+
     def close(self) -> None:
         """Release anything held (files, sockets)."""
 

@@ -99,6 +99,15 @@ class Robot:
             self.driver.stop_all()
             self.event("estop", reason=reason)
 
+    def stop(self, reason: str) -> None:
+        """End the run at the next cycle (a ground station's stop): motors stop, status FAILURE."""
+        self.stop_motors()
+        runner = getattr(self, "runner", None)
+        if runner is not None:
+            runner.request_stop(reason)
+        else:
+            self.emergency_stop(reason)
+
     def pause(self) -> None:
         """Hold still: the tree is not ticked and the motors stay stopped until resume()."""
         if not self.paused:

@@ -233,6 +233,8 @@ class Runner:
             stats = _safe(driver.stats) or {}
             est = robot.pose if robot.has("odometer") else None
             truth = driver.true_pose()
+            for m in robot.modules.values():
+                _safe(lambda m=m: m.finish(status.name, reason))
             trace.write({"type": "end", "t": now, "status": status.name, "reason": reason,
                          "ticks": ticks, "stats": stats})
             trace.close()

@@ -23,6 +23,7 @@ from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
 from executive.geometry import TILE_CM  # noqa: E402
 
 from . import frames  # noqa: E402
+from .bridge import instruction_params  # noqa: E402
 from .mission import ItemRejected, decode_item, encode_item, fire, waypoint  # noqa: E402
 from .params import float32  # noqa: E402
 from .vehicle import ARM_FORCE_MAGIC, MISSION_STATES  # noqa: E402
@@ -98,6 +99,7 @@ class GroundStation:
         self.last = {}                     # message type -> latest message from the vehicle
         self.statustexts: list[tuple[int, str]] = []
         self._chunks = {}
+        self._backlog: list = []           # read, not yet returned: until() stopped mid-batch
 
     def __repr__(self) -> str:
         return f"GroundStation(target={self.target})"
@@ -110,7 +112,7 @@ class GroundStation:
         if now >= self._next_heartbeat:
             self._next_heartbeat = now + self._heartbeat_period
             self.conn.mav.heartbeat_send(mavlink.MAV_TYPE_GCS, mavlink.MAV_AUTOPILOT_INVALID, 0, 0, 0)
-        out = []
+        out, self._backlog = self._backlog, []
         while True:
             m = self.conn.recv_match(blocking=False)
             if m is None:
@@ -136,9 +138,11 @@ class GroundStation:
         """Poll until answer(msg) returns non-None; tick() runs between polls (resends)."""
         end = self.clock() + timeout
         while True:
-            for m in self.poll():
+            msgs = self.poll()
+            for i, m in enumerate(msgs):
                 r = answer(m)
                 if r is not None:
+                    self._backlog = msgs[i + 1:] + self._backlog   # the next poll() returns the rest
                     return r
             if self.clock() >= end:
                 raise GCSTimeout(f"no answer from the vehicle in {timeout:g} s")
@@ -215,6 +219,24 @@ class GroundStation:
         if not (echoed == float32(value) or abs(echoed - value) <= 1e-4 * max(1.0, abs(value))):
             raise ParamRejected(name, value, echoed)
         return echoed
+
+    def send_instructions(self, parameters: dict, items: list) -> list[tuple[str, float]]:
+        """An instructions file's content: each parameter (blackboard keys, mapped as in
+        bridge.py, or upper-case parameter ids) set and echoed, then the items uploaded
+        (when there are any).  Returns the (id, value) pairs set.  GCSError (ParamRejected,
+        MissionError, ...) on the first refusal; ValueError for a value no parameter carries."""
+        sets = instruction_params(parameters)
+        known = self.fetch_params()
+        for key, pid, _ in sets:
+            if pid not in known:
+                raise GCSError(f"the vehicle has no parameter {pid} (for '{key}'): the mission does not "
+                               "declare it or it is not a number or a point")
+        done = []
+        for _, pid, value in sets:
+            done.append((pid, self.set_param(pid, value)))
+        if items:
+            self.upload_mission(items)
+        return done
 
     # ---- missions -------------------------------------------------------------
 
@@ -314,6 +336,10 @@ class GroundStation:
 
     def resume(self) -> None:
         self._must(mavlink.MAV_CMD_DO_PAUSE_CONTINUE, 1)
+
+    def stop(self) -> None:
+        """End the run: COMPONENT_ARM_DISARM 0 (not forced; forced is the emergency stop)."""
+        self._must(mavlink.MAV_CMD_COMPONENT_ARM_DISARM, 0)
 
     def estop(self, via: str = "terminate") -> None:
         """Emergency stop: "terminate" (DO_FLIGHTTERMINATION) or "disarm" (ARM_DISARM force)."""

@@ -158,6 +158,10 @@ class Vehicle:
         self._was_lost = False
         self._last_command = None          # (key, result, time) for de-duplication
         self._statustext_id = 0
+        # fire over the link: fire_refusal (a reason, or None) refuses fire commands and
+        # uploaded fire items alike; fire_check(count) -> reason | None is asked per command
+        self.fire_refusal: str | None = None
+        self.fire_check = None
         self._handlers = {
             "HEARTBEAT": self._on_heartbeat,
             "PARAM_REQUEST_LIST": self._on_param_request_list,
@@ -227,6 +231,8 @@ class Vehicle:
     def set_mission_state(self, state: str) -> None:
         if state not in MISSION_STATES:
             raise ValueError(f"mission state is one of {', '.join(MISSION_STATES)}, got {state!r}")
+        if state != self._state:
+            self._next_heartbeat = float("-inf")     # tell the ground station at the next service()
         self._state = state
 
     @property
@@ -292,6 +298,19 @@ class Vehicle:
         out["messages_out"] = self._conn.mav.total_packets_sent
         out["signed_ok"] = self._conn.mav.signing.goodsig_count
         return out
+
+    def send_status(self) -> None:
+        """HEARTBEAT, SYS_STATUS and MISSION_CURRENT now (e.g. the mission just ended)."""
+        self._send_heartbeat()
+        self._send_sys_status()
+        self._send_mission_current()
+
+    def bound_address(self) -> tuple[str, int] | None:
+        """(host, port) a UDP vehicle listens on (udpin:HOST:0 picks a free port), else None."""
+        port = getattr(self._conn, "port", None)
+        if not self._datagrams or port is None:
+            return None
+        return port.getsockname()[:2]
 
     def close(self) -> None:
         self._conn.close()
@@ -409,6 +428,8 @@ class Vehicle:
 
     def _on_heartbeat(self, msg, src, now) -> None:
         if msg.type == mavlink.MAV_TYPE_GCS:
+            if self._last_gcs_heartbeat is None:
+                self._next_heartbeat = now      # answer a new ground station at once
             self._last_gcs_heartbeat = now
 
     # ---- parameters -----------------------------------------------------------
@@ -501,6 +522,9 @@ class Vehicle:
                                  tile_cm=self.options.tile_cm)
         except ItemRejected as exc:
             self._fail_upload(exc.result, f"mission item {msg.seq} rejected: {exc}")
+            return
+        if record["kind"] == "fire" and self.fire_refusal:
+            self._fail_upload(mavlink.MAV_MISSION_DENIED, f"mission item {msg.seq}: fire refused: {self.fire_refusal}")
             return
         if not is_int:
             up.use_int = False          # an old GCS: ask it in its own terms
@@ -615,14 +639,19 @@ class Vehicle:
         if command == mavlink.MAV_CMD_MISSION_START:
             self._event({"kind": "start", "first": int(p[0]), "last": int(p[1])})
             return ok
-        if command == mavlink.MAV_CMD_USER_1:
-            n = round(p[0])
-            if abs(p[0] - n) > 1e-6 or n < 0:
+        if command in (mavlink.MAV_CMD_USER_1, mavlink.MAV_CMD_DO_SET_SERVO):
+            if command == mavlink.MAV_CMD_USER_1:
+                n = round(p[0])
+                if abs(p[0] - n) > 1e-6 or n < 0:
+                    return denied
+                count = max(1, int(n))
+            else:
+                count = 1           # DO_SET_SERVO: one ball, servo and PWM ignored
+            why = self.fire_refusal or (self.fire_check(count) if self.fire_check is not None else None)
+            if why:
+                self.statustext("warning", f"fire refused: {why}")
                 return denied
-            self._event({"kind": "fire", "count": max(1, int(n))})
-            return ok
-        if command == mavlink.MAV_CMD_DO_SET_SERVO:
-            self._event({"kind": "fire", "count": 1})
+            self._event({"kind": "fire", "count": count})
             return ok
         if command == mavlink.MAV_CMD_DO_PAUSE_CONTINUE:
             if p[0] not in (0.0, 1.0):
