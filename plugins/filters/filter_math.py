@@ -12,7 +12,6 @@ import math
 from collections import deque
 from typing import Callable, Iterable, Optional, Sequence
 
-import numpy as np
 
 Reducer = Callable[[Sequence[float]], float]
 
@@ -41,6 +40,8 @@ def median(samples: Iterable[float]) -> float:
     if n <= SMALL:
         ordered = sorted(values)
         return float(ordered[mid]) if n % 2 else 0.5 * (float(ordered[mid - 1]) + float(ordered[mid]))
+    import numpy as np  # only long windows need it; keeps start-up light
+
     arr = np.asarray(values, dtype=float)
     if n % 2:
         return float(np.partition(arr, mid)[mid])

@@ -37,10 +37,11 @@ from py_trees.blackboard import Blackboard
 from executive import IStallionError, Link, Port
 
 from . import bridge
-from .gcs_client import GCSError, GroundStation
 from .keys import DEFAULT_KEY_ENV, SigningKeyError, load_signing_key
 from .params import ParamError
-from .vehicle import SEVERITIES, Vehicle, VehicleOptions
+
+# pymavlink (gcs_client, vehicle) is imported when a link opens, not when the
+# plugin registers: `istallion validate` and `plugins` need only the ports.
 
 log = logging.getLogger("istallion.mavlink")
 
@@ -124,7 +125,7 @@ class MavlinkLink(Link):
 
     def _reset_state(self) -> None:
         self.vehicle = None
-        self._gcs: GroundStation | None = None
+        self._gcs = None  # the in-process GroundStation of deliver()
         self._key: bytes | None = None
         self._bindings: dict[str, bridge.Binding] = {}     # blackboard key -> binding
         self._by_param: dict[str, bridge.Binding] = {}     # parameter id -> binding
@@ -168,6 +169,8 @@ class MavlinkLink(Link):
             raise IStallionError(f"link: instructions go through the link over UDP; the url "
                                  f"'{self.settings['url']}' is not a udpin:HOST:PORT")
         host = "127.0.0.1" if addr[0] in ("0.0.0.0", "") else addr[0]
+        from .gcs_client import GCSError, GroundStation
+
         self._gcs = GroundStation(f"udpout:{host}:{addr[1]}", signing_key=self._key,
                                   target_system=self.settings["system_id"],
                                   target_component=self.settings["component_id"],
@@ -245,6 +248,8 @@ class MavlinkLink(Link):
         self._bindings = {b.key: b for b in bindings}
         self._by_param = {pid: b for b in bindings for pid in b.ids}
         self._synced = {b.key: _copy(values[b.key]) for b in bindings}
+        from .vehicle import Vehicle, VehicleOptions
+
         options = VehicleOptions(telemetry_hz=st["telemetry_hz"], link_timeout_s=st["link_timeout_s"],
                                  max_messages_per_service=st["max_messages_per_cycle"])
         try:
@@ -490,6 +495,8 @@ class MavlinkLink(Link):
         if kind == "log":
             severity = {"debug": "debug", "warning": "warning", "error": "error"}.get(data.get("level"), "info")
         try:
+            from .vehicle import SEVERITIES
+
             self.vehicle.statustext(SEVERITIES[severity], event_text(kind, data))
         except Exception:               # the event matters more than its STATUSTEXT
             log.debug("STATUSTEXT for %s failed", kind, exc_info=True)

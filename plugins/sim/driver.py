@@ -17,7 +17,7 @@ from executive import Port, validate_values
 from executive import Geometry, SensorFrame
 
 from .field import Field, load_field
-from .world import SimModel, World
+from .model import SimModel
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 DEFAULT_FIELD = "missions/fields/default.yaml"
@@ -66,7 +66,7 @@ class SimDriver(Driver):
         super().__init__(**validate_values(self.PORTS, settings, "driver sim"))
         self.geometry = Geometry()
         self.field: Field | None = None
-        self.world: World | None = None
+        self.world = None  # the pymunk World, made at start()
         self.view = None
 
     def bind(self, robot) -> None:
@@ -87,6 +87,8 @@ class SimDriver(Driver):
             rng = np.random.default_rng([self.settings["seed"], 0x1A7])  # apart from the world's streams
             self.field = random_layout(self.field, rng, self.settings["launcher_range_cm"],
                                        self.settings["random_obstacles"])
+        from .world import World  # pymunk loads with the first world, not with the registry
+
         self.world = World(self.field, self.geometry, self.model(), seed=self.settings["seed"])
         self.view = None
         if self.settings.get("view"):
@@ -97,7 +99,7 @@ class SimDriver(Driver):
             except Exception as exc:  # no display, no pygame: the run goes on without a window
                 raise DriverError(f"driver sim: cannot open the view: {exc}") from None
 
-    def _w(self) -> World:
+    def _w(self):
         if self.world is None:
             raise DriverError("driver sim: start() was not called")
         return self.world
@@ -130,7 +132,7 @@ class SimDriver(Driver):
     def true_pose(self) -> Pose | None:
         return self.world.true_pose() if self.world is not None else None
 
-    def simulated_world(self) -> World | None:
+    def simulated_world(self):
         """The pymunk world, for a hardware driver run against it (--fake-sysfs)."""
         return self.world
 
