@@ -1,7 +1,8 @@
 """Sweep throughput: the competition mission over randomized layouts.
 
 1. N trials (default 200) with 2 jobs: wall time (target < 180 s on 2 cores),
-   success rate (target >= 99 %), final position error at the start corner
+   success rate (target >= 99 %; success = the tree succeeded, the final
+   estimate is within 5 cm of the truth, >= 1 hit), final position error at the start corner
    (target p95 <= 2 cm), and the failures explained.
 2. The first M trials (default 40) with 1 job and with 2 jobs: speed-up
    (target >= 1.8).
@@ -26,7 +27,10 @@ ROBOT = os.path.join(ROOT, "missions", "robots", "sim.yaml")
 
 
 def specs(n: int, seed: int = 1):
-    return [TrialSpec(MISSION, ROBOT, seed + i, {"driver": {"randomize": True}}) for i in range(n)]
+    # a competition trial succeeds when the tree does, the robot is where it believes
+    # (within 5 cm at the end) and at least one ball hit the target
+    return [TrialSpec(MISSION, ROBOT, seed + i, {"driver": {"randomize": True}}, max_error_cm=5.0, min_hits=1)
+            for i in range(n)]
 
 
 def timed(n: int, jobs: int):

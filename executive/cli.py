@@ -314,7 +314,8 @@ def cmd_sweep(args, registry) -> int:
     sets += "".join(f" --set {x}" for x in (args.set or []))
     command = f"istallion sim {args.mission} --robot {robot}" + (f" --field {field}" if field else "") + sets
     specs = [TrialSpec(os.path.abspath(args.mission), os.path.abspath(robot), args.seed + i, trial_overrides,
-                       os.path.abspath(field) if field else None) for i in range(args.n)]
+                       os.path.abspath(field) if field else None, max_error_cm=args.max_error_cm,
+                       min_hits=args.min_hits) for i in range(args.n)]
     t0 = time.perf_counter()
     records = run_sweep(specs, args.jobs, scheduler=args.scheduler, progress=not args.quiet)
     s = summarize(mission.name, records, time.perf_counter() - t0, args.jobs, command)
@@ -383,6 +384,10 @@ def build_parser(registry) -> argparse.ArgumentParser:
     sw.add_argument("--out", help="output folder (default out/sweep_MISSION)")
     sw.add_argument("--set", action="append", metavar="ROLE.KEY=VALUE", help="a module setting for every trial")
     sw.add_argument("--scheduler", help="run on a Dask cluster at this address (the dask extra)")
+    sw.add_argument("--max-error-cm", type=float, default=5.0, dest="max_error_cm",
+                    help="a trial whose final estimate is further than this from the truth fails (default 5)")
+    sw.add_argument("--min-hits", type=int, default=0, dest="min_hits",
+                    help="a trial with fewer hits on the target fails (default 0)")
     sw.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     sw.set_defaults(func=cmd_sweep)
     r = sub.add_parser("run", help="run a mission on a robot (wall clock)")

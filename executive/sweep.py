@@ -26,6 +26,10 @@ class TrialSpec:
     overrides: dict
     field: str | None = None
     trace_dir: str | None = None
+    # ground-truth checks: a tree that succeeds while the robot is lost, or
+    # hits nothing, is not a successful trial
+    max_error_cm: float | None = 5.0
+    min_hits: int = 0
 
 
 def run_trial(spec: TrialSpec) -> dict:
@@ -55,6 +59,18 @@ def run_trial(spec: TrialSpec) -> dict:
         t, e = Pose(**result.pose_true), Pose(**result.pose_est)
         rec["pos_error_cm"] = round(t.distance_to(e), 4)
         rec["head_error_deg"] = round(abs(e.heading_error_to(t)), 4)
+    rec["tree_success"] = result.success
+    if result.success:
+        problems = []
+        if spec.max_error_cm is not None and rec.get("pos_error_cm") is not None \
+                and rec["pos_error_cm"] > spec.max_error_cm:
+            problems.append(f"the estimate ended {rec['pos_error_cm']:.1f} cm from the truth "
+                            f"(> {spec.max_error_cm:g} cm; collisions: {rec['collisions']})")
+        if rec["hits"] < spec.min_hits:
+            problems.append(f"{rec['hits']} hit(s) of {rec['shots']} shot(s) (< {spec.min_hits})")
+        if problems:
+            rec["success"] = False
+            rec["reason"] = "tree succeeded but " + "; ".join(problems)
     if result.localization and result.localization.get("pose_true"):
         t, e = Pose(**result.localization["pose_true"]), Pose(**result.localization["pose_est"])
         rec["loc_pos_error_cm"] = round(t.distance_to(e), 4)

@@ -60,3 +60,14 @@ def test_bad_scheduler_is_one_line(tmp_path, capsys):
     assert code == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "cannot connect" in err[0]
+
+
+def test_a_lost_robot_is_not_a_success(tmp_path):
+    # the square mission starts its odometer at 0, 0 while the robot stands in a corner:
+    # the tree succeeds, the truth check fails the trial
+    s, _ = sweep(tmp_path, "--jobs", "1", "--max-error-cm", "5")
+    assert all(r["tree_success"] for r in s["records"])
+    assert s["successes"] == 0
+    assert all(r["reason"].startswith("tree succeeded but the estimate ended") for r in s["records"])
+    s, _ = sweep(tmp_path, "--jobs", "1", "--max-error-cm", "10000", "--min-hits", "1")
+    assert s["successes"] == 0 and "0 hit(s) of 0 shot(s) (< 1)" in s["records"][0]["reason"]
