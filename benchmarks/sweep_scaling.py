@@ -20,7 +20,8 @@ import time
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
-from executive.sweep import TrialSpec, print_table, run_sweep, summarize, write_sweep  # noqa: E402
+from executive import Pose, corner_transform  # noqa: E402
+from executive.sweep import TrialSpec, percentiles, print_table, run_sweep, summarize, write_sweep  # noqa: E402
 
 MISSION = os.path.join(ROOT, "missions", "competition.yaml")
 ROBOT = os.path.join(ROOT, "missions", "robots", "sim.yaml")
@@ -59,9 +60,20 @@ def main() -> None:
     print(f"\n{'trials':>8}{'1 job (s)':>12}{'2 jobs (s)':>12}{'speed-up':>10}")
     print(f"{a.m:>8}{wall1m:>12.1f}{wall2m:>12.1f}{speedup:>10.2f}")
     print(f"{a.n} trials with 2 jobs: {wall2:.1f} s (target < 180 s)")
+    # where the robot really ended vs where return_to_start aims: the start corner's
+    # crossing, one tile from each of its walls
+    home = []
+    for r in records:
+        if r["success"] and r.get("pose_true") and r.get("world"):
+            goal = corner_transform(r["world"]["start_corner"], (12, 12))(Pose(30.48, 30.48))
+            home.append(Pose(**r["pose_true"]).distance_to(goal))
+    hp = percentiles(home)
+    print(f"true distance from the start crossing after the return (successful trials): "
+          f"p50 {hp['p50']:.2f} cm, p95 {hp['p95']:.2f} cm, max {hp['max']:.2f} cm (target p95 <= 2 cm)")
     pos = s["errors"].get("pos_error_cm", {})
     print(json.dumps({"trials": a.n, "wall_2jobs_s": round(wall2, 1), "success_rate": s["success_rate"],
-                      "pos_p95_cm": pos.get("p95"), "speedup_2_vs_1": round(speedup, 3)}))
+                      "pos_p95_cm": pos.get("p95"), "home_p95_cm": hp["p95"],
+                      "speedup_2_vs_1": round(speedup, 3)}))
 
 
 if __name__ == "__main__":

@@ -185,14 +185,21 @@ def plot_sweep(s: dict, path: str) -> None:
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.8))
     for ax, key, label in ((axes[0], "pos_error_cm", "final position error (cm)"),
                            (axes[1], "head_error_deg", "final heading error (°)")):
-        vals = [r[key] for r in recs if r.get(key) is not None]
         ok = [r[key] for r in recs if r.get(key) is not None and r["success"]]
         bad = [r[key] for r in recs if r.get(key) is not None and not r["success"]]
-        bins = 30 if vals else 1
-        ax.hist([ok, bad], bins=bins, stacked=True, color=["tab:blue", "tab:red"], label=["success", "failure"])
+        # the range of the successful trials: one lost robot must not squash the rest
+        # into a single bar; values beyond it are piled in the last bin and named
+        top = max(ok) * 1.25 if ok and max(ok) > 0 else max(bad or [1.0])
+        beyond = [v for v in ok + bad if v > top]
+        clip = lambda vs: [min(v, top) for v in vs]  # noqa: E731
+        ax.hist([clip(ok), clip(bad)], bins=30, range=(0, top), stacked=True,
+                color=["tab:blue", "tab:red"], label=["success", "failure"])
         p = s["errors"].get(key)
         if p:
             ax.axvline(p["p95"], color="k", ls="--", lw=1, label=f"p95 {p['p95']:.2f}")
+        if beyond:
+            ax.text(0.98, 0.6, f"{len(beyond)} beyond {top:.2f}\n(max {max(beyond):.1f}) in the last bin",
+                    transform=ax.transAxes, ha="right", color="tab:red", fontsize=9)
         ax.set_xlabel(label)
         ax.set_ylabel("trials")
         ax.legend()
