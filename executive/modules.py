@@ -51,7 +51,9 @@ class Module:
     SERVICE: ClassVar[bool] = False
 
     def __init__(self, **settings):
-        self.settings = settings
+        # a module made from Python (a test, a script) gets the same defaults a config gives
+        defaults = {p.name: p.default for p in self.PORTS if not p.required}
+        self.settings = {**defaults, **settings}
         self.robot: "Robot | None" = None
 
     def bind(self, robot: "Robot") -> None:

@@ -229,3 +229,15 @@ def test_pause_holds_still_and_resume_continues(tmp_path):
     assert result.status == "SUCCESS" and abs(result.pose_true["y_cm"] - 20) < 0.5
     log = runner.robot.driver.log
     assert all(s["left"] == 0 for t, s in log if 0.2 + 1e-9 < t < 0.6 - 1e-9)
+
+
+def test_a_module_made_from_python_gets_its_port_defaults():
+    from executive import Module, Port
+
+    class Tuned(Module):
+        ROLE, NAME = "pilot", "tuned"
+        PORTS = (Port("gain", "float", 2.0), Port("name", "str"))
+
+    m = Tuned(name="x")
+    assert m.settings == {"gain": 2.0, "name": "x"}
+    assert Tuned(gain=3.0).settings["gain"] == 3.0

@@ -111,9 +111,6 @@ class OdometryCorrector(Module):
 
     def __init__(self, **settings):
         super().__init__(**settings)
-        s = {p.name: p.default for p in self.PORTS}
-        s.update(settings)
-        self.settings = s
         self.paused_by: set[str] = set()
         self.corrections = 0
         self.rejected: dict[str, int] = {}

@@ -86,9 +86,7 @@ class UltrasonicMedianFilter(Module):
 
     def __init__(self, **settings):
         super().__init__(**settings)
-        s = {p.name: p.default for p in self.PORTS}
-        s.update(settings)
-        self.settings = s
+        s = self.settings
         self._signal = _Timed(s["mode"], s["size"], median, s["offset_cm"], s["scale"])
         self.raw_cm: Optional[float] = None
 
@@ -158,9 +156,7 @@ class ColourMeanFilter(Module):
 
     def __init__(self, **settings):
         super().__init__(**settings)
-        s = {p.name: p.default for p in self.PORTS}
-        s.update(settings)
-        self.settings = s
+        s = self.settings
         if not s["line_below"] < s["floor_above"]:
             raise FilterConfigError(f"colour_filter 'mean': line_below ({s['line_below']:g}) must be "
                                     f"below floor_above ({s['floor_above']:g})")

@@ -108,9 +108,7 @@ class Crossbow(Module):
     )
 
     def __init__(self, **settings):
-        merged = {p.name: p.default for p in self.PORTS}
-        merged.update(settings)
-        super().__init__(**merged)
+        super().__init__(**settings)
         self.magazine = Magazine(self.settings["balls"])
         self.rest: Optional[dict] = None
 

@@ -141,9 +141,6 @@ class LightLocalizer(Module):
 
     def __init__(self, **settings):
         super().__init__(**settings)
-        s = {p.name: p.default for p in self.PORTS}
-        s.update(settings)
-        self.settings = s
         self.track = HeadingTrack()
         self.recording = False
 

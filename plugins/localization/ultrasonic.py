@@ -75,9 +75,6 @@ class UltrasonicLocalizer(Module):
 
     def __init__(self, **settings):
         super().__init__(**settings)
-        s = {p.name: p.default for p in self.PORTS}
-        s.update(settings)
-        self.settings = s
         self.track = HeadingTrack()
         self.distances: list = []      # filtered distance of each recorded cycle
         self.recording = False

@@ -117,9 +117,7 @@ class MavlinkLink(Link):
     )
 
     def __init__(self, **settings):
-        merged = {p.name: p.default for p in self.PORTS}
-        merged.update(settings)
-        super().__init__(**merged)
+        super().__init__(**settings)
         self.vehicle: Vehicle | None = None
         self._reset_state()
 

@@ -5,18 +5,9 @@ import pytest
 
 from plugins.mavlink.gcs_client import CommandError
 
-from .helpers import Rig, mavlink, of_type
+from .helpers import mavlink, of_type
 
 ACCEPTED = mavlink.MAV_RESULT_ACCEPTED
-
-
-@pytest.fixture
-def rig():
-    r = Rig()
-    r.gcs.connect()
-    yield r
-    assert r.vehicle.stats()["handler_errors"] == 0
-    r.close()
 
 
 @pytest.mark.parametrize("command,params,event", [

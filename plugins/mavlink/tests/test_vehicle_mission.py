@@ -13,15 +13,6 @@ EXPECTED = [waypoint(1 * TILE_CM, 2 * TILE_CM), fire(2), waypoint(3.5 * TILE_CM,
 MISSION_TYPE = mavlink.MAV_MISSION_TYPE_MISSION
 
 
-@pytest.fixture
-def rig():
-    r = Rig()
-    r.gcs.connect()
-    yield r
-    assert r.vehicle.stats()["handler_errors"] == 0
-    r.close()
-
-
 def item_int(mav, seq, x_ned, y_ned, command=mavlink.MAV_CMD_NAV_WAYPOINT, frame=mavlink.MAV_FRAME_LOCAL_NED,
              p1=0.0):
     mav.mission_item_int_send(1, 1, seq, frame, command, 0, 1, p1, 0, 0, 0, x_ned, y_ned, 0, MISSION_TYPE)

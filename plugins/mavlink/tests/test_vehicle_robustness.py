@@ -11,15 +11,6 @@ from plugins.mavlink.vehicle import VehicleOptions
 from .helpers import Rig, of_type, send_raw
 
 
-@pytest.fixture
-def rig():
-    r = Rig()
-    r.gcs.connect()
-    yield r
-    assert r.vehicle.stats()["handler_errors"] == 0
-    r.close()
-
-
 def param_read_answered_in_one_step(rig, name=b"BALLS"):
     rig.mav.param_request_read_send(1, 1, name, -1)
     rig.step()

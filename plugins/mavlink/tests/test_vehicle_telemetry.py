@@ -9,15 +9,6 @@ from plugins.mavlink.vehicle import MISSION_STATES, VehicleOptions, statustext_c
 from .helpers import Rig, mavlink, of_type
 
 
-@pytest.fixture
-def rig():
-    r = Rig()
-    r.gcs.connect()
-    yield r
-    assert r.vehicle.stats()["handler_errors"] == 0
-    r.close()
-
-
 def test_heartbeat_identifies_a_generic_ground_rover(rig):
     hb = of_type(rig.run(1.1), "HEARTBEAT")[-1]
     assert hb.type == mavlink.MAV_TYPE_GROUND_ROVER
