@@ -90,14 +90,13 @@ def physics_only(runner, applied) -> float:
 
 
 def main() -> None:
-    best = None
-    for _ in range(3):
+    fulls, physics = [], []
+    for _ in range(5):  # the least disturbed of five runs, for each side alike
         with tempfile.TemporaryDirectory() as tmp:
             result, full_s, applied, runner = full_run(tmp)
-            phys_s = physics_only(runner, applied)
-        if best is None or full_s < best[1]:
-            best = (result, full_s, phys_s, len(applied))
-    result, full_s, phys_s, cycles = best
+            physics.append(physics_only(runner, applied))
+        fulls.append(full_s)
+    full_s, phys_s, cycles = min(fulls), min(physics), len(applied)
     rtf = result.sim_time_s / full_s
     print(f"{'run':<34}{'wall (s)':>10}{'per cycle (us)':>16}")
     print(f"{'full (physics+sensors+tree+trace)':<34}{full_s:>10.3f}{full_s / cycles * 1e6:>16.1f}")

@@ -168,7 +168,11 @@ class Runner:
                     if applied != _ZERO:
                         driver.command(_ZERO)
                 elif cycle % tick_every == 0:
-                    tree.tick()
+                    if tree.visitors or tree.pre_tick_handlers or tree.post_tick_handlers:
+                        tree.tick()
+                    else:  # nothing watches the tick: skip BehaviourTree's per-node visitor pass
+                        root.tick_once()
+                        tree.count += 1
                     ticks += 1
                     status = root.status
                     line = {"type": "tick", "tick": ticks, "t": now}
