@@ -14,7 +14,7 @@ import py_trees
 
 from .errors import SourceError, SourceErrors
 from .nodes import ALL as NODE_KINDS, COMPOSITES, DECORATORS
-from .ports import Port, PortError, Ref, check_mapping, did_you_mean, parse_ref
+from .ports import Port, PortError, Ref, check_mapping, did_you_mean, outside, parse_ref
 from .yamlsrc import Where, load_file, plain, where_item, where_key, where_of, where_value
 
 TOP_KEYS = ("mission", "description", "blackboard", "include", "subtrees", "root")
@@ -83,6 +83,7 @@ class _Loader:
         self.refs: list[tuple[Where, Port, Ref]] = []
         self.written: set[str] = set(extra_keys)
         self.requires: set[str] = set()
+        self.bounded: list = []  # (where, port, value or Ref, node type): points with a `within` bound
 
     # -- files -------------------------------------------------------------
     def load(self, path: str, stack: tuple = ()) -> dict | None:
@@ -219,6 +220,11 @@ class _Loader:
         checked = check_mapping(body, ports, path, type_, where=body_w)
         self.errors.extend(checked.errors)
         self.collect_refs(body, cls.PORTS, checked.refs, path, body_w)
+        for port in cls.PORTS:  # points to check against the field size once it is known
+            if port.within and isinstance(body, dict) and port.name in body:
+                value = checked.refs.get(port.name) or checked.values.get(port.name)
+                if value is not None:
+                    self.bounded.append((where_value(body, port.name, path), port, value, type_))
         self.requires.update(cls.REQUIRES)
         self.written.update(cls.WRITES)
         if type_ == "set" and isinstance(checked.values.get("key"), str):
@@ -328,6 +334,17 @@ def load_mission(path: str, registry, extra_keys=()) -> Mission:
             except PortError as exc:
                 loader.errors.append(w.error(f"'{port.name}' refers to '{ref.key}' whose initial value "
                                              f"does not fit: {exc}"))
+    for w, port, value, type_ in loader.bounded:
+        bound = blackboard.get(port.within)
+        if isinstance(value, Ref):
+            value = blackboard.get(value.key)
+            try:
+                value = port.coerce(value) if value is not None else None
+            except PortError:
+                continue  # already reported as a type error
+        why = outside(port, value, bound) if value is not None else None
+        if why:
+            loader.errors.append(w.error(f"{type_}: {why}"))
     if loader.errors:
         raise SourceErrors(_sorted(loader.errors))
     return Mission(path=path, name=pieces["name"], description=str(pieces["doc"].get("description", "")),

@@ -53,6 +53,9 @@ class Port:
     max: float | None = None
     # the value may be a "${key}" reference to the blackboard
     allow_ref: bool = True
+    # points only: a blackboard key holding the field size [nx, ny] (tiles); the
+    # loader rejects a point outside it (e.g. within="field_size")
+    within: str | None = None
 
     def __post_init__(self):
         if self.type not in TYPES:
@@ -72,6 +75,8 @@ class Port:
             d["min"] = self.min
         if self.max is not None:
             d["max"] = self.max
+        if self.within:
+            d["within"] = self.within
         return d
 
     def coerce(self, value: Any) -> Any:
@@ -119,7 +124,16 @@ class Port:
             hint = _did_you_mean(str(out), [str(c) for c in self.choices])
             raise PortError(f"'{self.name}' must be one of {', '.join(map(str, self.choices))}; "
                             f"got {_show(out)}{hint}")
-        if isinstance(out, (int, float)) and not isinstance(out, bool):
+        if t in ("point", "points"):  # min/max bound each coordinate of a point
+            for k, (x, y) in enumerate([out] if t == "point" else out):
+                name = self.name if t == "point" else f"{self.name}[{k}]"
+                for axis, v in (("x", x), ("y", y)):
+                    if (self.min is not None and v < self.min) or (self.max is not None and v > self.max):
+                        lo = "-inf" if self.min is None else f"{self.min:g}"
+                        hi = "inf" if self.max is None else f"{self.max:g}"
+                        raise PortError(f"'{name}' {axis} = {v:g}{_unit(self.unit)} is off the field "
+                                        f"(must be within {lo}..{hi}{_unit(self.unit)})")
+        elif isinstance(out, (int, float)) and not isinstance(out, bool):
             if self.min is not None and out < self.min:
                 raise PortError(f"'{self.name}' must be ≥ {self.min}{_unit(self.unit)}, got {out}")
             if self.max is not None and out > self.max:
@@ -156,6 +170,21 @@ def _did_you_mean(word: str, options) -> str:
 
 
 did_you_mean = _did_you_mean
+
+
+def outside(port: Port, value: Any, bound: Any) -> str | None:
+    """Why a point value lies outside the field size `bound` ([nx, ny] tiles), or None."""
+    if not (isinstance(bound, (list, tuple)) and len(bound) == 2
+            and all(isinstance(b, (int, float)) and not isinstance(b, bool) for b in bound)):
+        return None
+    nx, ny = bound
+    points = [value] if port.type == "point" else value
+    for k, (x, y) in enumerate(points):
+        if not (0.0 <= x <= nx and 0.0 <= y <= ny):
+            name = port.name if port.type == "point" else f"{port.name}[{k}]"
+            return (f"'{name}' [{x:g}, {y:g}] is outside the {nx:g} x {ny:g} tile field "
+                    f"('{port.within}')")
+    return None
 
 
 def parse_ref(value: Any) -> Ref | None:

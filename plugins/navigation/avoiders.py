@@ -14,7 +14,6 @@ from typing import Any, Optional
 from executive import Module, Pose, Port
 
 from .avoidance import WallFollow, WallFollowParams, astar_replan, swap_axes_replan
-from .common import with_defaults
 from .pathfinders import unreachable_reason
 from .pathfinding import Point, TileGrid
 
@@ -45,7 +44,7 @@ class Avoider(Module):
     ROLE = "obstacle_avoider"
 
     def __init__(self, **settings):
-        super().__init__(**with_defaults(self.PORTS, settings))
+        super().__init__(**settings)
 
     def detour(self, situation: Situation) -> Detour:
         raise NotImplementedError

@@ -2,7 +2,7 @@
 
 Points are in tiles in the mission ([x, y], T = 30.48 cm), centimetres
 inside. Each behaviour refuses, at once and with the reason, a point off
-the field: off every field when the mission loads (FieldPoint), off this
+the field: off every field or the mission's field_size when it loads (Port within), off this
 field when it starts (field_tiles, else the pathfinder's setting).
 Motors stop whenever a behaviour ends, including when it is preempted.
 """

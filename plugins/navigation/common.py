@@ -3,48 +3,21 @@ defaults, a point port checked against the field, the field's size.
 """
 from __future__ import annotations
 
-from typing import Any, Iterable, Optional
+from typing import Any, Optional
 
-from executive import REQUIRED, TILE_CM, Port, PortError
+from executive import REQUIRED, TILE_CM, Port
 
 # The largest field the ground-station link can describe (FIELD_X / FIELD_Y ≤ 64 tiles).
 MAX_FIELD_TILES = 64.0
 DEFAULT_FIELD_TILES = (12, 12)
 
 
-def with_defaults(ports: Iterable[Port], settings: dict) -> dict:
-    """The settings, each missing one at its port's default (a config fills them; Python may not)."""
-    out = {p.name: p.default for p in ports if not p.required}
-    out.update(settings)
-    return out
-
-
-class FieldPoint(Port):
-    """A point [x, y] (or a list of them) in tiles whose coordinates must lie within [min, max].
-
-    The engine's Port applies min/max to numbers only; this subclass applies
-    them to each coordinate, so a point that is off every field (negative,
-    or beyond MAX_FIELD_TILES) is rejected when the mission loads, and a
-    "${key}" value is checked the same way when the node starts. The actual
-    field is only known when the mission runs: see off_field().
-    """
-
-    def coerce(self, value: Any) -> Any:
-        out = super().coerce(value)
-        points = [out] if self.type == "point" else out
-        for k, (x, y) in enumerate(points):
-            name = self.name if self.type == "point" else f"{self.name}[{k}]"
-            for axis, v in (("x", x), ("y", y)):
-                if (self.min is not None and v < self.min) or (self.max is not None and v > self.max):
-                    raise PortError(f"'{name}' {axis} = {v:g} tiles is off the field "
-                                    f"(must be within {self.min:g}..{self.max:g} tiles)")
-        return out
-
-
-def field_point(name: str, description: str, default: Any = REQUIRED,
-                points: bool = False) -> FieldPoint:
-    return FieldPoint(name, "points" if points else "point", default, "tiles", description,
-                      min=0.0, max=MAX_FIELD_TILES)
+def field_point(name: str, description: str, default: Any = REQUIRED, points: bool = False) -> Port:
+    """A point (or list of points) in tiles: off every field (negative, beyond
+    MAX_FIELD_TILES) or outside the mission's `field_size` is rejected when the
+    mission loads; the run checks it against the actual field (off_field())."""
+    return Port(name, "points" if points else "point", default, "tiles", description,
+                min=0.0, max=MAX_FIELD_TILES, within="field_size")
 
 
 FIELD_TILES_PORT = Port("field_tiles", "any", None, "tiles",

@@ -14,7 +14,6 @@ import math
 
 from executive import Module, Pose, Port
 
-from .common import with_defaults
 from .navigator_math import NavigatorParams, drive_speeds, heading_to, rotate_speeds, turn_angle
 from .pathfinding import Point
 
@@ -116,7 +115,7 @@ class HeadingHoldNavigator(Module):
                     "min_rotate_dps")
 
     def __init__(self, **settings):
-        super().__init__(**with_defaults(self.PORTS, settings))
+        super().__init__(**settings)
         self.params = NavigatorParams(**{k: self.settings[k] for k in self._PARAM_NAMES})
 
     def bind(self, robot) -> None:

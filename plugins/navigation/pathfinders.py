@@ -12,7 +12,7 @@ from typing import Any, Optional
 
 from executive import TILE_CM, Module, Port, PortError
 
-from .common import DEFAULT_FIELD_TILES, parse_field_tiles, with_defaults
+from .common import DEFAULT_FIELD_TILES, parse_field_tiles
 from .pathfinding import ORDERS, Point, TileGrid, astar_path, axis_path, segmented_path
 
 FIELD_TILES_SETTING = Port("field_tiles", "list", list(DEFAULT_FIELD_TILES), "tiles",
@@ -28,7 +28,7 @@ class Pathfinder(Module):
     tile_step_cm: Optional[float] = None  # a waypoint per tile (segmented), for the swap_axes avoider
 
     def __init__(self, **settings):
-        super().__init__(**with_defaults(self.PORTS, settings))
+        super().__init__(**settings)
         self.field_tiles = parse_field_tiles(self.settings.get("field_tiles", DEFAULT_FIELD_TILES))
         self.last_reason = ""
 

@@ -32,7 +32,7 @@ from typing import Callable, Optional
 from executive import Module, Pose, Port, Status
 
 from .avoiders import Situation
-from .common import fmt_point, with_defaults
+from .common import fmt_point
 from .pathfinding import Point
 
 LEG, SETTLE, MANEUVER = "leg", "settle", "maneuver"
@@ -330,7 +330,7 @@ class WatchfulPilot(Module):
     )
 
     def __init__(self, **settings):
-        super().__init__(**with_defaults(self.PORTS, settings))
+        super().__init__(**settings)
 
     def bind(self, robot) -> None:
         super().bind(robot)

@@ -9,7 +9,8 @@ from executive import Geometry, Pose, PortError, SensorFrame, SourceErrors, Stat
 from executive.config import robot_config_from_dict
 from plugins.navigation.avoiders import (AStarAvoider, Situation, SwapAxesAvoider, WallFollowAvoider,
                                          travelled_axis_order)
-from plugins.navigation.common import FieldPoint, off_field, parse_field_tiles
+from executive import Port
+from plugins.navigation.common import off_field, parse_field_tiles
 from plugins.navigation.navigator import HeadingHoldNavigator
 from plugins.navigation.pathfinders import (AStarPathfinder, AxisPathfinder, SegmentedPathfinder,
                                             box_corners_cm)
@@ -159,11 +160,11 @@ def test_set_field_keeps_the_detected_obstacles():
 # --- field checks ----------------------------------------------------------------
 
 def test_field_point_checks_each_coordinate():
-    port = FieldPoint("target", "point", min=0.0, max=12.0)
+    port = Port("target", "point", unit="tiles", min=0.0, max=12.0)
     assert port.coerce([3, 4.5]) == (3.0, 4.5)
     with pytest.raises(PortError, match="'target' y = 12.5 tiles is off the field"):
         port.coerce([3, 12.5])
-    pts = FieldPoint("points", "points", min=0.0, max=12.0)
+    pts = Port("points", "points", unit="tiles", min=0.0, max=12.0)
     with pytest.raises(PortError, match=r"'points\[1\]' x = -1 tiles"):
         pts.coerce([[1, 1], [-1, 2]])
 
