@@ -75,11 +75,12 @@ def time_bare(ticks: int) -> float:
     tree = bare_tree()
     assert sum(1 for _ in tree.root.iterate()) == 30
     tree.setup()
+    root = tree.root
     for _ in range(200):
-        tree.tick()
+        root.tick_once()
     t0 = time.perf_counter()
-    for _ in range(ticks):
-        tree.tick()
+    for _ in range(ticks):  # py_trees' cheapest tick, as the executive's loop does it
+        root.tick_once()
     return (time.perf_counter() - t0) / ticks
 
 

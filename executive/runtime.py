@@ -175,27 +175,21 @@ class Runner:
                         tree.count += 1
                     ticks += 1
                     status = root.status
-                    line = {"type": "tick", "tick": ticks, "t": now}
                     changes = tracker.node_changes()
-                    if changes:
-                        line["nodes"] = changes
                     bb = tracker.bb_changes()
-                    if bb:
-                        line["bb"] = bb
                     est = robot.pose if has_odometer else None
                     truth = driver.true_pose()
                     # the trace's poses are also the picture's path: one sample per tick
+                    e = tr = None
                     if est is not None:
                         e = [round(est.x_cm, 4), round(est.y_cm, 4), round(est.theta_deg, 4)]
-                        line["est"] = e
                         history["est"].append([now, *e])
                     if truth is not None:
                         tr = [round(truth.x_cm, 4), round(truth.y_cm, 4), round(truth.theta_deg, 4)]
-                        line["true"] = tr
                         history["true"].append([now, *tr])
                     for ev in driver.drain_events():
                         trace.write({"type": "event", "t": now, **ev})
-                    trace.write_plain(line) if "bb" not in line else trace.write(line)
+                    trace.write_tick(ticks, now, changes, bb, e, tr)
                     if status != Status.RUNNING:
                         reason = _reason(root, status)
                         break

@@ -57,11 +57,22 @@ class Trace:
         self.stream.write((dumps(obj) + "\n").encode("utf-8"))
         self.lines += 1
 
-    def write_plain(self, obj: dict) -> None:
-        """A line whose values are already JSON-ready (the hot path: one per tick)."""
+    def write_tick(self, tick: int, t: float, nodes: dict, bb: dict, est, true) -> None:
+        """The per-tick line, assembled by hand: json.dumps of the whole dict costs
+        more than the rest of the executive's work in a tick."""
         if self.stream is None:
             return
-        self.stream.write((json.dumps(obj, separators=(",", ":")) + "\n").encode("ascii"))
+        parts = ['{"type":"tick","tick":', str(tick), ',"t":', repr(round(t, 6))]
+        if nodes:
+            parts += [',"nodes":', json.dumps(nodes, separators=(",", ":"))]
+        if bb:
+            parts += [',"bb":', dumps(bb)]
+        if est is not None:
+            parts.append(',"est":[%r,%r,%r]' % tuple(est))
+        if true is not None:
+            parts.append(',"true":[%r,%r,%r]' % tuple(true))
+        parts.append("}\n")
+        self.stream.write("".join(parts).encode("utf-8"))
         self.lines += 1
 
     def close(self) -> None:
