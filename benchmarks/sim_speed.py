@@ -3,7 +3,8 @@
 Full run: the whole control loop (pymunk physics, ultrasonic and colour
 sensors, odometer, a small tree at 25 Hz, the trace written to disk).
 Physics alone: a fresh World with the same seed, replaying the motor commands
-the full run applied, stepping only the physics. Prints a table, then
+the full run applied (recorded in a separate, untimed run of the same
+deterministic mission), stepping only the physics. Prints a table, then
 {"full_s", "physics_s", "rtf", "ratio_to_physics"}.
 """
 from __future__ import annotations
@@ -39,7 +40,7 @@ root:
 """
 
 
-def full_run(tmp: str):
+def _runner(tmp: str) -> Runner:
     reg = default_registry()
     path = os.path.join(tmp, "speed.yaml")
     with open(path, "w") as fh:
@@ -48,9 +49,21 @@ def full_run(tmp: str):
     cfg = robot_config_from_dict({"robot": "bench", "control": {"period_s": 0.02, "tick_hz": 25},
                                   "modules": {"driver": {"use": "sim", "seed": 7},
                                               "odometer": {"use": "midpoint"}}}, reg)
-    runner = Runner(mission, cfg, trace_path=os.path.join(tmp, "trace.jsonl"), max_time_s=SIM_SECONDS)
-    applied = []  # per control cycle: the motor commands in force during that step
-    current: dict = {}
+    return Runner(mission, cfg, trace_path=os.path.join(tmp, "trace.jsonl"), max_time_s=SIM_SECONDS)
+
+
+def full_run(tmp: str):
+    """The timed run, uninstrumented."""
+    runner = _runner(tmp)
+    t0 = time.perf_counter()
+    result = runner.run()
+    return result, time.perf_counter() - t0, runner
+
+
+def recorded_commands(tmp: str) -> tuple[list, Runner]:
+    """The same (deterministic) run again, recording the motor commands in force
+    at every physics step, to replay them on the physics alone."""
+    applied, current = [], {}
     import plugins.sim.driver as simdriver
 
     original_command, original_advance = simdriver.SimDriver.command, simdriver.SimDriver.advance
@@ -65,12 +78,11 @@ def full_run(tmp: str):
 
     simdriver.SimDriver.command, simdriver.SimDriver.advance = recording_command, recording_advance
     try:
-        t0 = time.perf_counter()
-        result = runner.run()
-        full_s = time.perf_counter() - t0
+        runner = _runner(tmp)
+        runner.run()
     finally:
         simdriver.SimDriver.command, simdriver.SimDriver.advance = original_command, original_advance
-    return result, full_s, applied, runner
+    return applied, runner
 
 
 def physics_only(runner, applied) -> float:
@@ -90,12 +102,15 @@ def physics_only(runner, applied) -> float:
 
 
 def main() -> None:
+    with tempfile.TemporaryDirectory() as tmp:
+        applied, rec_runner = recorded_commands(tmp)
     fulls, physics = [], []
     for _ in range(5):  # the least disturbed of five runs, for each side alike
         with tempfile.TemporaryDirectory() as tmp:
-            result, full_s, applied, runner = full_run(tmp)
-            physics.append(physics_only(runner, applied))
+            result, full_s, runner = full_run(tmp)
         fulls.append(full_s)
+        physics.append(physics_only(rec_runner, applied))
+    assert result.cycles == len(applied), (result.cycles, len(applied))
     full_s, phys_s, cycles = min(fulls), min(physics), len(applied)
     rtf = result.sim_time_s / full_s
     print(f"{'run':<34}{'wall (s)':>10}{'per cycle (us)':>16}")

@@ -131,6 +131,7 @@ class Runner:
                           key=lambda m: SERVICE_ORDER.index(m.ROLE) if m.ROLE in SERVICE_ORDER else 99)
         every = {m.ROLE: max(1, round(1.0 / (cfg.modules[m.ROLE].rate_hz * period)))
                  if cfg.modules[m.ROLE].rate_hz > 0 else 1 for m in services}
+        service_calls = [(m.update, every[m.ROLE]) for m in services]
         history = {"true": [], "est": []}
         status, reason, errors = Status.INVALID, "", []
         cycle = ticks = 0
@@ -156,9 +157,9 @@ class Runner:
                 frame = driver.read()
                 robot.frame = frame
                 now = clock.now()
-                for m in services:
-                    if cycle % every[m.ROLE] == 0:
-                        m.update(frame, now)
+                for update, n in service_calls:
+                    if n == 1 or cycle % n == 0:
+                        update(frame, now)
                 if self.stop_reason is None and robot.estop_reason is not None:
                     self.stop_reason = f"emergency stop: {robot.estop_reason}"
                 if self.stop_reason is not None:
@@ -182,10 +183,10 @@ class Runner:
                     # the trace's poses are also the picture's path: one sample per tick
                     e = tr = None
                     if est is not None:
-                        e = [round(est.x_cm, 4), round(est.y_cm, 4), round(est.theta_deg, 4)]
+                        e = (est.x_cm, est.y_cm, est.theta_deg)
                         history["est"].append([now, *e])
                     if truth is not None:
-                        tr = [round(truth.x_cm, 4), round(truth.y_cm, 4), round(truth.theta_deg, 4)]
+                        tr = (truth.x_cm, truth.y_cm, truth.theta_deg)
                         history["true"].append([now, *tr])
                     for ev in driver.drain_events():
                         trace.write({"type": "event", "t": now, **ev})

@@ -67,10 +67,10 @@ class Trace:
             parts += [',"nodes":', json.dumps(nodes, separators=(",", ":"))]
         if bb:
             parts += [',"bb":', dumps(bb)]
-        if est is not None:
-            parts.append(',"est":[%r,%r,%r]' % tuple(est))
+        if est is not None:  # poses to 1 µm and 0.0001°: plenty, and one format call
+            parts.append(',"est":[%.4f,%.4f,%.4f]' % est)
         if true is not None:
-            parts.append(',"true":[%r,%r,%r]' % tuple(true))
+            parts.append(',"true":[%.4f,%.4f,%.4f]' % true)
         parts.append("}\n")
         self.stream.write("".join(parts).encode("utf-8"))
         self.lines += 1

@@ -106,9 +106,9 @@ class SimDriver(Driver):
 
     def read(self) -> SensorFrame:
         w = self._w()
-        return SensorFrame(t=w.time, tacho_deg=w.tacho_counts(),
-                           ultrasonic_cm=float(w.ultrasonic_cm()),
-                           colour={"left": w.colour("left"), "right": w.colour("right")})
+        left, right = w.colours()
+        return SensorFrame(t=w.time, tacho_deg=w.tacho_counts(), ultrasonic_cm=float(w.ultrasonic_cm()),
+                           colour={"left": left, "right": right})
 
     def command(self, speeds: dict[str, float]) -> None:
         w = self._w()

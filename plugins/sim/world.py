@@ -495,15 +495,19 @@ class World:
     # --- colour -------------------------------------------------------------
     def colour(self, side: str) -> float:
         """Reflected light (0..100) of the 'left' or 'right' colour sensor."""
-        i = SIDES.index(side)
+        return self.colours()[SIDES.index(side)]
+
+    def colours(self) -> list[float]:
+        """Both colour sensors (left, right), a new sample once per colour_period_s."""
         m = self.model
         if self._t - self._colour_t >= m.colour_period_s - _EPS_T:
             self._colour_t = self._t
             draw = self._colour_draws.normal
-            for k, f in enumerate(self.line_fractions()):
-                value = m.colour_floor + (m.colour_line - m.colour_floor) * f + m.colour_sigma * draw()
-                self._colour_value[k] = float(min(max(round(value), 0), 100))
-        return self._colour_value[i]
+            floor, span, sigma = m.colour_floor, m.colour_line - m.colour_floor, m.colour_sigma
+            fl, fr = self.line_fractions()
+            self._colour_value = [float(min(max(round(floor + span * fl + sigma * draw()), 0), 100)),
+                                  float(min(max(round(floor + span * fr + sigma * draw()), 0), 100))]
+        return self._colour_value
 
     def colour_sensor_positions(self) -> list[tuple[float, float]]:
         """Field positions of the left and right colour sensors."""
