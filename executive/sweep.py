@@ -136,6 +136,9 @@ def run_sweep(specs: list[TrialSpec], jobs: int, scheduler: str | None = None, p
     else:
         import multiprocessing as mp
 
+        from .registry import default_registry
+
+        default_registry()  # load the plugins once: forked workers inherit them, ready to run
         ctx = mp.get_context("fork" if sys.platform.startswith("linux") else "spawn")
         with ctx.Pool(jobs) as pool:
             for rec in pool.imap_unordered(run_trial, specs, chunksize=1):
