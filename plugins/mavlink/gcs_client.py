@@ -240,10 +240,31 @@ class GroundStation:
 
     # ---- missions -------------------------------------------------------------
 
-    def upload_mission(self, items, timeout: float = 10.0) -> None:
-        """Upload items (see item_record); MissionError with the vehicle's result if refused."""
+    def upload_mission(self, items, timeout: float = 10.0, attempts: int = 3, quiet_s: float = 2.0) -> None:
+        """Upload items (see item_record); MissionError with the vehicle's result if refused.
+
+        On a lossy link a whole upload can still fail: the vehicle gives up on an item
+        after its retries (OPERATION_CANCELLED), or its final ACK is lost and it goes
+        quiet. Either way the upload starts again, up to `attempts` times: uploading the
+        same items twice is harmless, the vehicle keeps one copy."""
         records = [item_record(it, self.tile_cm) for it in items]
+        error: GCSError | None = None
+        for _ in range(attempts):
+            try:
+                result = self._upload_once(records, timeout, quiet_s)
+            except GCSTimeout as exc:
+                error = exc
+                continue
+            if result == mavlink.MAV_MISSION_ACCEPTED:
+                return
+            error = MissionError(result)
+            if result != mavlink.MAV_MISSION_OPERATION_CANCELLED:  # a refusal, not a lost message
+                raise error
+        raise error
+
+    def _upload_once(self, records: list, timeout: float, quiet_s: float):
         asked = [False]
+        heard = [self.clock()]
 
         def send_count():
             if not asked[0]:
@@ -253,15 +274,21 @@ class GroundStation:
             t = m.get_type()
             if t in ("MISSION_REQUEST_INT", "MISSION_REQUEST") and m.mission_type == 0:
                 asked[0] = True
+                heard[0] = self.clock()
                 if 0 <= m.seq < len(records):
                     self._send_item(m.seq, records[m.seq], as_int=t == "MISSION_REQUEST_INT")
             elif t == "MISSION_ACK" and m.mission_type == 0:
                 return m.type
             return None
 
-        result = self.until(answer, timeout, self._retrying(send_count, retries=5))
-        if result != mavlink.MAV_MISSION_ACCEPTED:
-            raise MissionError(result)
+        resend = self._retrying(send_count, retries=5)
+
+        def tick():
+            resend()
+            if asked[0] and self.clock() - heard[0] > quiet_s:
+                raise GCSTimeout(f"the vehicle went quiet during the upload for {quiet_s:g} s")
+
+        return self.until(answer, timeout, tick)
 
     def _send_item(self, seq: int, record: dict, as_int: bool = True) -> None:
         f = encode_item(record, as_int=as_int)
