@@ -241,3 +241,14 @@ def test_a_module_made_from_python_gets_its_port_defaults():
     m = Tuned(name="x")
     assert m.settings == {"gain": 2.0, "name": "x"}
     assert Tuned(gain=3.0).settings["gain"] == 3.0
+
+
+def test_ctrl_c_stops_cleanly(tmp_path):
+    timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
+    timer.start()
+    result, lines, runner = run(tmp_path, "root:\n  spin\n", realtime=True)
+    timer.cancel()
+    assert result.status == "FAILURE" and result.reason == "interrupted (Ctrl-C)"
+    assert all(v == 0.0 for v in runner.robot.driver.speeds.values())
+    assert runner.robot.driver.stop_calls >= 1
+    assert lines[-1]["type"] == "end" and lines[-1]["reason"] == "interrupted (Ctrl-C)"
