@@ -220,3 +220,25 @@ def test_second_uploader_is_denied_while_an_upload_runs(rig):
         assert [m.type for m in of_type(other.poll(), "MISSION_ACK")] == [mavlink.MAV_MISSION_DENIED]
     finally:
         other.close()
+
+
+def test_the_ground_station_uploads_again_when_the_vehicle_gives_up(rig):
+    """Every item of the first attempt is lost: the vehicle re-requests 5 times, cancels,
+    and the ground station starts the upload again, which then completes."""
+    write = rig.gcs.conn.write
+    dropped = []
+
+    def lose_first_items(buf):
+        msgid = int.from_bytes(bytes(buf[7:10]), "little") if buf[0] == 0xFD else buf[5]
+        if msgid == mavlink.MAVLINK_MSG_ID_MISSION_ITEM_INT and len(dropped) < 6:
+            dropped.append(msgid)
+            return
+        write(buf)
+
+    rig.gcs.conn.write = lose_first_items
+    items = [waypoint(30.48, 60.96), waypoint(91.44, 60.96)]
+    rig.gcs.upload_mission(items, timeout=10)
+    assert len(dropped) == 6
+    stats = rig.vehicle.stats()
+    assert stats["uploads_failed"] == 1 and stats["uploads_ok"] == 1
+    assert [(r["x_cm"], r["y_cm"]) for r in rig.vehicle.mission_items()] == [(30.48, 60.96), (91.44, 60.96)]
