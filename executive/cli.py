@@ -317,14 +317,24 @@ def cmd_sweep(args, registry) -> int:
                        os.path.abspath(field) if field else None, max_error_cm=args.max_error_cm,
                        min_hits=args.min_hits) for i in range(args.n)]
     t0 = time.perf_counter()
-    records = run_sweep(specs, args.jobs, scheduler=args.scheduler, progress=not args.quiet)
+    records: list = []
+    interrupted = False
+    try:
+        run_sweep(specs, args.jobs, scheduler=args.scheduler, progress=not args.quiet, records=records)
+    except KeyboardInterrupt:  # keep what finished
+        interrupted = True
     s = summarize(mission.name, records, time.perf_counter() - t0, args.jobs, command)
     s["seed"] = args.seed
     s["command"] = command
-    paths = write_sweep(s, out)
-    print_table(s)
-    print(f"wrote {', '.join(paths)}")
-    return EXIT_OK
+    if interrupted:
+        s["interrupted"] = True
+        print(f"istallion: interrupted after {len(records)} of {len(specs)} trials; writing those",
+              file=sys.stderr)
+    paths = write_sweep(s, out) if records else []
+    if records:
+        print_table(s)
+        print(f"wrote {', '.join(paths)}")
+    return EXIT_FAILED if interrupted else EXIT_OK
 
 
 def cmd_plugin_command(args, registry) -> int:

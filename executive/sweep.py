@@ -109,9 +109,11 @@ def summarize(mission_name: str, records: list[dict], wall_s: float, jobs: int, 
     return out
 
 
-def run_sweep(specs: list[TrialSpec], jobs: int, scheduler: str | None = None, progress: bool = True):
-    """Run every trial; returns the records (order of completion)."""
-    records = []
+def run_sweep(specs: list[TrialSpec], jobs: int, scheduler: str | None = None, progress: bool = True,
+              records: list | None = None):
+    """Run every trial; returns the records (order of completion). Pass `records` to
+    keep what finished when the sweep is interrupted."""
+    records = [] if records is None else records
     bar = _progress(len(specs), progress)
     if scheduler:
         try:

@@ -71,3 +71,24 @@ def test_a_lost_robot_is_not_a_success(tmp_path):
     assert all(r["reason"].startswith("tree succeeded but the estimate ended") for r in s["records"])
     s, _ = sweep(tmp_path, "--jobs", "1", "--max-error-cm", "10000", "--min-hits", "1")
     assert s["successes"] == 0 and "0 hit(s) of 0 shot(s) (< 1)" in s["records"][0]["reason"]
+
+
+def test_an_interrupted_sweep_keeps_the_finished_trials(tmp_path, monkeypatch, capsys):
+    import executive.sweep as sweep_mod
+
+    real = sweep_mod.run_trial
+    calls = []
+
+    def trial_then_ctrl_c(spec):
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        calls.append(spec.seed)
+        return real(spec)
+
+    monkeypatch.setattr(sweep_mod, "run_trial", trial_then_ctrl_c)
+    out = tmp_path / "sw"
+    code = main(["sweep", MISSION, "-n", "5", "--jobs", "1", "--robot", ROBOT, "--out", str(out), "-q"])
+    assert code == 1
+    s = json.loads((out / "sweep.json").read_text())
+    assert s["interrupted"] is True and s["trials"] == 2 and [r["seed"] for r in s["records"]] == [1, 2]
+    assert "interrupted after 2 of 5 trials" in capsys.readouterr().err
