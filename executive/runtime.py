@@ -21,7 +21,7 @@ from .errors import IStallionError
 from .mission import Mission
 from .modules import SERVICE_ORDER
 from .robot import Robot
-from .trace import Trace, ChangeTracker, _jsonable
+from .trace import VERSION as TRACE_VERSION, ChangeTracker, Trace
 
 
 @dataclass
@@ -140,7 +140,7 @@ class Runner:
         applied: dict = {}
         started = False  # the driver came up; a failure before is a setup problem (bad input)
         try:
-            trace.write({"type": "start", "version": 1, "mission": self.mission.name, "robot": cfg.name,
+            trace.write({"type": "start", "version": TRACE_VERSION, "mission": self.mission.name, "robot": cfg.name,
                          "seed": self.seed, "period_s": period, "tick_every": tick_every,
                          "simulated": bool(clock.simulated),
                          "nodes": [[n.name, type(n).__name__, n.parent.name if n.parent else None]
