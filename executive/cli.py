@@ -30,12 +30,17 @@ def _print_errors(exc: IStallionError) -> None:
 
 
 # -- validate ------------------------------------------------------------------
-def kind_of(path: str, registry) -> str:
+def kind_of(path: str, registry, _depth: int = 0) -> str:
     """What a file is, from its top-level keys; anything unclear is checked as a mission."""
     doc = load_file(path)
     if isinstance(doc, dict):
-        if "modules" in doc and "root" not in doc:
+        if "root" not in doc and any(k in doc for k in ("modules", "geometry", "control", "robot")):
             return "robot"
+        inc = doc.get("include")
+        if "root" not in doc and isinstance(inc, str) and _depth < 8:  # what it includes says
+            target = inc if os.path.isabs(inc) else os.path.join(os.path.dirname(path), inc)
+            if os.path.exists(target):
+                return kind_of(target, registry, _depth + 1)
         for kind in registry.config_kinds.values():
             if kind.top_key in doc and "root" not in doc:
                 return kind.name

@@ -9,10 +9,13 @@
       pathfinder: {use: segmented, axis_order: yx}
 
 Checked like a mission file, every problem at once as FILE:LINE:COL.
+`include: sim.yaml` starts from another config: what this file gives
+replaces it (geometry and control key by key, modules role by role; a role
+set to null is removed).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields
+from dataclasses import asdict, dataclass, field, fields
 
 from .errors import SourceError, SourceErrors
 from .modules import ROLES
@@ -20,7 +23,7 @@ from .ports import Port, check_mapping, did_you_mean
 from .robot import Geometry
 from .yamlsrc import Where, load_file, plain, where_key, where_value
 
-TOP_KEYS = ("robot", "description", "geometry", "control", "modules")
+TOP_KEYS = ("robot", "description", "include", "geometry", "control", "modules")
 
 GEOMETRY_PORTS = (
     Port("wheel_diameter_cm", "float", 5.6, "cm", "drive wheel diameter (EV3 education tyre)", min=1.0, max=30.0),
@@ -103,7 +106,29 @@ def _block(doc, key, ports, path, errors, what):
     return checked.values
 
 
-def parse_robot_config(doc, path: str, registry) -> RobotConfig:
+def _included(doc, path: str, registry, stack: tuple) -> "RobotConfig | None":
+    """The config this one includes, loaded and checked on its own."""
+    import os
+
+    inc = doc.get("include")
+    if inc is None:
+        return None
+    w = where_value(doc, "include", path)
+    if not isinstance(inc, str):
+        raise SourceErrors([w.error("'include' takes one robot config file name")])
+    target = inc if os.path.isabs(inc) else os.path.join(os.path.dirname(path), inc)
+    real = os.path.realpath(target)
+    if real in stack:
+        chain = " → ".join(os.path.basename(p) for p in stack + (real,))
+        raise SourceErrors([w.error(f"include cycle: {chain}")])
+    if not os.path.exists(target):
+        raise SourceErrors([w.error(f"included robot config '{inc}' does not exist")])
+    return load_robot_config(target, registry, stack)
+
+
+def parse_robot_config(doc, path: str, registry, _stack: tuple = ()) -> RobotConfig:
+    import os
+
     errors: list[SourceError] = []
     if not isinstance(doc, dict):
         raise SourceErrors([Where(path).error("a robot config is a mapping with 'modules'")])
@@ -111,10 +136,17 @@ def parse_robot_config(doc, path: str, registry) -> RobotConfig:
         if key not in TOP_KEYS:
             errors.append(where_key(doc, key, path).error(
                 f"unknown top-level key '{key}'{did_you_mean(str(key), TOP_KEYS)} (known: {', '.join(TOP_KEYS)})"))
+    base = _included(doc, path, registry, _stack + (os.path.realpath(path),))
     geometry = _block(doc, "geometry", GEOMETRY_PORTS, path, errors, "geometry")
     control = _block(doc, "control", CONTROL_PORTS, path, errors, "control")
-    modules: dict[str, ModuleChoice] = {}
+    if base is not None:  # the included values, where this file does not say otherwise
+        given_g, given_c = doc.get("geometry") or {}, doc.get("control") or {}
+        geometry = {**asdict(base.geometry), **{k: v for k, v in geometry.items() if k in given_g}}
+        control = {**asdict(base.control), **{k: v for k, v in control.items() if k in given_c}}
+    modules: dict[str, ModuleChoice] = dict(base.modules) if base is not None else {}
     raw_mods = doc.get("modules")
+    if raw_mods is None and base is not None:
+        raw_mods = {}
     if not isinstance(raw_mods, dict):
         w = where_value(doc, "modules", path) if "modules" in doc else Where(path)
         errors.append(w.error("the config needs 'modules:', a mapping of role: {use: implementation}"))
@@ -124,6 +156,9 @@ def parse_robot_config(doc, path: str, registry) -> RobotConfig:
         if role not in ROLES:
             errors.append(rw.error(f"unknown role '{role}'{did_you_mean(str(role), ROLES)} "
                                    f"(roles: {', '.join(ROLES)})"))
+            continue
+        if body is None and base is not None:  # `role: null` drops what the included config has
+            modules.pop(role, None)
             continue
         if isinstance(body, str):  # `pathfinder: segmented` is short for {use: segmented}
             body_map, use = {}, body
@@ -153,16 +188,16 @@ def parse_robot_config(doc, path: str, registry) -> RobotConfig:
         errors.append(Where(path).error("the config has no 'driver' module (e.g. 'driver: {use: sim}')"))
     if errors:
         raise SourceErrors(errors)
-    name = str(doc.get("robot") or path)
+    name = str(doc.get("robot") or (base.name if base is not None else path))
     return RobotConfig(path, name, Geometry(**geometry), Control(**control), modules)
 
 
-def load_robot_config(path: str, registry) -> RobotConfig:
+def load_robot_config(path: str, registry, _stack: tuple = ()) -> RobotConfig:
     try:
         doc = load_file(path)
     except SourceError as exc:
         raise SourceErrors([exc]) from None
-    return parse_robot_config(doc, path, registry)
+    return parse_robot_config(doc, path, registry, _stack)
 
 
 def robot_config_from_dict(data: dict, registry, path: str = "<robot config>") -> RobotConfig:

@@ -35,3 +35,30 @@ def test_switching_an_implementation_is_one_line(tmp_path, istallion_registry):
     p.write_text("modules:\n  driver: {use: sim}\n  odometer: {use: end_of_step}\n")
     b = load_robot_config(str(p), istallion_registry)
     assert a.modules["odometer"].cls.NAME == "midpoint" and b.modules["odometer"].cls.NAME == "end_of_step"
+
+
+def test_include_replaces_role_by_role_and_key_by_key(tmp_path, istallion_registry):
+    from executive.config import load_robot_config
+
+    (tmp_path / "base.yaml").write_text("robot: base\ngeometry: {wheelbase_cm: 16.0}\n"
+                                        "modules:\n  driver: {use: sim}\n  odometer: {use: midpoint}\n")
+    (tmp_path / "variant.yaml").write_text("include: base.yaml\ngeometry: {wheel_diameter_cm: 5.5}\n"
+                                           "modules:\n  odometer: {use: end_of_step}\n")
+    v = load_robot_config(str(tmp_path / "variant.yaml"), istallion_registry)
+    assert v.name == "base" and v.modules["odometer"].use == "end_of_step" and v.modules["driver"].use == "sim"
+    assert v.geometry.wheelbase_cm == 16.0 and v.geometry.wheel_diameter_cm == 5.5
+    (tmp_path / "drop.yaml").write_text("include: base.yaml\nmodules:\n  odometer: null\n")
+    assert "odometer" not in load_robot_config(str(tmp_path / "drop.yaml"), istallion_registry).modules
+
+
+def test_include_errors(tmp_path, capsys):
+    (tmp_path / "a.yaml").write_text("include: b.yaml\nrobot: a\n")
+    (tmp_path / "b.yaml").write_text("include: a.yaml\nrobot: b\n")
+    (tmp_path / "c.yaml").write_text("include: nope.yaml\nrobot: c\n")
+    (tmp_path / "d.yaml").write_text("include: e.yaml\n")
+    (tmp_path / "e.yaml").write_text("modules:\n  driver: {use: sim}\n  odometr: {use: midpoint}\n")
+    assert main(["validate", "-q", str(tmp_path / "a.yaml"), str(tmp_path / "c.yaml"), str(tmp_path / "d.yaml")]) == 2
+    err = capsys.readouterr().err
+    assert "b.yaml:1:10: include cycle: a.yaml → b.yaml → a.yaml" in err
+    assert "c.yaml:1:10: included robot config 'nope.yaml' does not exist" in err
+    assert "e.yaml:3:3: unknown role 'odometr'" in err   # a problem in the included file, at its place

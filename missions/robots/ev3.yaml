@@ -45,6 +45,6 @@ modules:
   # navigation and the crossbow, as in sim.yaml
   navigator: {use: heading_hold, cruise_dps: 300}
   pathfinder: {use: segmented, order: xy}
-  pilot: {use: watchful, obstacle_cm: 25}
+  pilot: {use: watchful}
   obstacle_avoider: {use: astar}
   ball_launcher: {use: crossbow}

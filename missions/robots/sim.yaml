@@ -28,7 +28,7 @@ modules:
   # navigation and the crossbow (plugins/navigation, plugins/launcher). The path is
   # axis by axis with a waypoint per tile (the odometry corrector works on axis legs);
   # obstacles seen on the way are marked on a tile map and planned round with A*.
-  # Variants: sim-astar.yaml (A* paths too), sim-wallfollow.yaml (wall following).
+  # Variants that include this file: sim-astar.yaml (A* paths too), sim-wallfollow.yaml (wall following).
   navigator: {use: heading_hold, cruise_dps: 300}
   pathfinder: {use: segmented, order: xy}
   pilot: {use: watchful}
