@@ -11,9 +11,7 @@ from typing import ClassVar
 
 from .geometry import Pose
 from .modules import Module
-from .robot import SensorFrame
-
-MOTORS = ("left", "right", "m1", "m2")
+from .robot import MOTORS, SensorFrame
 
 
 class Driver(Module):

@@ -17,6 +17,10 @@ if TYPE_CHECKING:  # pragma: no cover
     from .modules import Module
 
 
+# the motors every driver offers: drive wheels, then the launcher (m1 loads/fires, m2 cocks)
+MOTORS = ("left", "right", "m1", "m2")
+
+
 @dataclass
 class SensorFrame:
     """One reading of every sensor, taken at the start of a control cycle."""
@@ -88,7 +92,7 @@ class Robot:
         self.commands["right"] = right_dps
 
     def stop_motors(self) -> None:
-        for m in ("left", "right", "m1", "m2"):
+        for m in MOTORS:
             self.commands[m] = 0.0
 
     def emergency_stop(self, reason: str) -> None:

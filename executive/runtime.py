@@ -20,7 +20,7 @@ from .driver import OnSimulatedWorld
 from .errors import IStallionError
 from .mission import Mission
 from .modules import SERVICE_ORDER
-from .robot import Robot
+from .robot import MOTORS, Robot
 from .trace import VERSION as TRACE_VERSION, ChangeTracker, Trace
 
 
@@ -46,7 +46,7 @@ class RunResult:
         return self.status == "SUCCESS"
 
 
-_ZERO = {"left": 0.0, "right": 0.0, "m1": 0.0, "m2": 0.0}
+_ZERO = {m: 0.0 for m in MOTORS}
 
 
 class _Stop(Exception):
@@ -129,9 +129,9 @@ class Runner:
         tick_every = cfg.control.tick_every
         services = sorted((m for m in robot.modules.values() if m.SERVICE),
                           key=lambda m: SERVICE_ORDER.index(m.ROLE) if m.ROLE in SERVICE_ORDER else 99)
-        every = {m.ROLE: max(1, round(1.0 / (cfg.modules[m.ROLE].rate_hz * period)))
-                 if cfg.modules[m.ROLE].rate_hz > 0 else 1 for m in services}
-        service_calls = [(m.update, every[m.ROLE]) for m in services]
+        # each service with how many control cycles apart it runs (rate_hz 0: every cycle)
+        service_calls = [(m.update, max(1, round(1.0 / (cfg.modules[m.ROLE].rate_hz * period)))
+                          if cfg.modules[m.ROLE].rate_hz > 0 else 1) for m in services]
         history = {"true": [], "est": []}
         status, reason, errors = Status.INVALID, "", []
         cycle = ticks = 0
@@ -168,6 +168,7 @@ class Runner:
                 if robot.paused:
                     if applied != _ZERO:
                         driver.command(_ZERO)
+                        applied = dict(_ZERO)
                 elif cycle % tick_every == 0:
                     if tree.visitors or tree.pre_tick_handlers or tree.post_tick_handlers:
                         tree.tick()
@@ -196,13 +197,10 @@ class Runner:
                         break
                 if not robot.paused:
                     # only what changed: a motor not named keeps its last command
-                    cmds = robot.commands
-                    changed = {m: v for m, v in cmds.items() if applied.get(m) != v}
+                    changed = {m: v for m, v in robot.commands.items() if applied.get(m) != v}
                     if changed:
                         driver.command(changed)
                         applied.update(changed)
-                else:
-                    applied = dict(_ZERO)
                 driver.advance(period)
                 clock.advance(period)
                 cycle += 1
