@@ -9,9 +9,11 @@ import time
 
 from .config import load_robot_config
 from .errors import IStallionError, SourceError, SourceErrors
+from .geometry import pose_error
 from .mission import load_mission
 from .registry import default_registry
-from .yamlsrc import Where, load_file
+from .ports import PortError, did_you_mean
+from .yamlsrc import Where, load_file, load_text, plain
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
 DEFAULT_ROBOT = os.path.join("missions", "robots", "sim.yaml")
@@ -208,9 +210,6 @@ def _load_run_inputs(args, registry, need_sim: bool):
 
 def _parse_set(item: str, config):
     """--set ROLE.KEY=VALUE: one module setting for this run (VALUE is YAML)."""
-    from .ports import PortError
-    from .yamlsrc import load_text, plain
-
     if "=" not in item or "." not in item.split("=", 1)[0]:
         raise IStallionError(f"--set {item}: write ROLE.SETTING=VALUE, e.g. --set driver.slip_sigma=0.01")
     lhs, raw = item.split("=", 1)
@@ -219,7 +218,6 @@ def _parse_set(item: str, config):
         raise IStallionError(f"--set {item}: the robot config has no '{role}' module")
     ports = {p.name: p for p in config.modules[role].cls.PORTS}
     if key not in ports:
-        from .ports import did_you_mean
         raise IStallionError(f"--set {item}: {role} '{config.modules[role].use}' has no setting '{key}'"
                              f"{did_you_mean(key, ports)}")
     try:
@@ -238,11 +236,9 @@ def _summary(mission_path, mission, result, seed, config) -> dict:
         "shots": result.stats.get("shots", 0), "hits": result.stats.get("hits", 0),
         "collisions": result.stats.get("collisions", 0),
     }
-    if result.pose_true and result.pose_est:
-        from .geometry import Pose
-        t, e = Pose(**result.pose_true), Pose(**result.pose_est)
-        s["error"] = {"position_cm": round(t.distance_to(e), 4),
-                      "heading_deg": round(abs(e.heading_error_to(t)), 4)}
+    err = pose_error(result.pose_true, result.pose_est)
+    if err:
+        s["error"] = {"position_cm": err[0], "heading_deg": err[1]}
     if result.localization:
         s["localization"] = result.localization
     if result.errors:
@@ -342,10 +338,6 @@ def cmd_sweep(args, registry) -> int:
     return EXIT_FAILED if interrupted else EXIT_OK
 
 
-def cmd_plugin_command(args, registry) -> int:
-    return registry.commands[args.command](args.rest)
-
-
 # -- parser ------------------------------------------------------------------------
 def build_parser(registry) -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="istallion", description="Behaviour-tree mission executive for "
@@ -410,10 +402,9 @@ def build_parser(registry) -> argparse.ArgumentParser:
     r.add_argument("--allow-unsigned-fire", action="store_true",
                    help="allow the fire command on a link without signing")
     r.set_defaults(func=cmd_run)
+    # plugin commands are listed in the help; main() hands them their own argv
     for name, run in sorted(registry.commands.items()):
-        c = sub.add_parser(name, help=getattr(run, "help", f"{name} (plugin command)"), add_help=False)
-        c.add_argument("rest", nargs=argparse.REMAINDER)
-        c.set_defaults(func=cmd_plugin_command)
+        sub.add_parser(name, help=getattr(run, "help", f"{name} (plugin command)"), add_help=False)
     return p
 
 

@@ -54,6 +54,14 @@ class Pose:
         return wrap180(self.theta_deg - other.theta_deg)
 
 
+def pose_error(true: dict | None, est: dict | None) -> tuple[float, float] | None:
+    """(position cm, |heading| deg) between two poses given as dicts, or None if one is missing."""
+    if not true or not est:
+        return None
+    t, e = Pose(**true), Pose(**est)
+    return round(t.distance_to(e), 4), round(abs(e.heading_error_to(t)), 4)
+
+
 def tiles_to_cm(point, tile_cm: float = TILE_CM) -> tuple[float, float]:
     """A point in tile units ([2, 3]) as centimetres."""
     return float(point[0]) * tile_cm, float(point[1]) * tile_cm

@@ -35,7 +35,7 @@ class TrialSpec:
 def run_trial(spec: TrialSpec) -> dict:
     """One simulated run; returns its record (runs in a worker process)."""
     from .config import load_robot_config
-    from .geometry import Pose
+    from .geometry import pose_error
     from .mission import load_mission
     from .registry import default_registry
     from .runtime import Runner
@@ -55,10 +55,9 @@ def run_trial(spec: TrialSpec) -> dict:
            "pose_true": result.pose_true, "pose_est": result.pose_est,
            "shots": result.stats.get("shots", 0), "hits": result.stats.get("hits", 0),
            "collisions": result.stats.get("collisions", 0), "world": result.stats.get("world")}
-    if result.pose_true and result.pose_est:
-        t, e = Pose(**result.pose_true), Pose(**result.pose_est)
-        rec["pos_error_cm"] = round(t.distance_to(e), 4)
-        rec["head_error_deg"] = round(abs(e.heading_error_to(t)), 4)
+    err = pose_error(result.pose_true, result.pose_est)
+    if err:
+        rec["pos_error_cm"], rec["head_error_deg"] = err
     rec["tree_success"] = result.success
     if result.success:
         problems = []
@@ -71,10 +70,10 @@ def run_trial(spec: TrialSpec) -> dict:
         if problems:
             rec["success"] = False
             rec["reason"] = "tree succeeded but " + "; ".join(problems)
-    if result.localization and result.localization.get("pose_true"):
-        t, e = Pose(**result.localization["pose_true"]), Pose(**result.localization["pose_est"])
-        rec["loc_pos_error_cm"] = round(t.distance_to(e), 4)
-        rec["loc_head_error_deg"] = round(abs(e.heading_error_to(t)), 4)
+    loc = result.localization or {}
+    err = pose_error(loc.get("pose_true"), loc.get("pose_est"))
+    if err:
+        rec["loc_pos_error_cm"], rec["loc_head_error_deg"] = err
     return rec
 
 
