@@ -91,10 +91,9 @@ def run(tmp: str, rate: int) -> dict:
 
     registry = default_registry()
     robot_path = os.path.join(tmp, "robot.yaml")
-    with open(os.path.join(ROOT, "missions", "robots", "sim-link.yaml"), encoding="utf-8") as fh:
-        text = fh.read().replace("tick_hz: 25", "tick_hz: 50")      # a tick every control cycle
-    with open(robot_path, "w", encoding="utf-8") as fh:
-        fh.write(text)
+    with open(robot_path, "w", encoding="utf-8") as fh:  # sim-link.yaml, ticking every control cycle
+        fh.write(f"include: {os.path.join(ROOT, 'missions', 'robots', 'sim-link.yaml')}\n"
+                 "control: {tick_hz: 50}\n")
     mission_path = os.path.join(tmp, "mission.yaml")
     with open(mission_path, "w", encoding="utf-8") as fh:
         fh.write(MISSION)
