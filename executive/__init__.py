@@ -4,24 +4,36 @@ from py_trees.common import Status
 from .behaviour import Behaviour
 from .clock import Clock, SimClock, WallClock
 from .config import RobotConfig, load_robot_config
-from .driver import MOTORS, Driver
 from .errors import DriverError, IStallionError, SourceError, SourceErrors
-from .instructions import Instructions, load_instructions
+from .frame import MOTORS, SensorFrame
 from .geometry import TILE_CM, Pose, advance, bearing_deg, corner_transform, tiles_to_cm, wrap180, wrap360
+from .includes import resolve_include, unknown_top_keys
+from .instructions import Instructions, load_instructions
 from .mission import Mission, load_mission
-from .modules import ROLES, Link, Module
-from .ports import REQUIRED, Port, PortError, check_mapping, did_you_mean, validate_values
-from .registry import ConfigKind, Registry, default_registry
-from .robot import Geometry, Robot, SensorFrame
+from .modules import Module
+from .ports import REQUIRED, Output, Parameter, Port, PortError, Setting, check_mapping, did_you_mean, validate_values
+from .registry import ConfigKind, Registry, RegistryError, default_registry
+from .robot import Geometry, Robot
+from .roles import (ROLE_CLASSES, ROLES, BallLauncher, ColourFilter, Detour, Driver, Leg, LightLocalizer,
+                    LineCrossing, Link, LocalizationError, Magazine, Maneuver, Motion, Navigator, Salvo,
+                    ObstacleAvoider, OdometryCorrector, Odometer, Pathfinder, Pilot, Routine,
+                    RunsOnSimulatedWorld, ShotRun, SimulatedDriver, Situation, Trip, UltrasonicFilter,
+                    UltrasonicLocalizer)
 from .yamlsrc import Where, load_file, plain, where_item, where_key, where_of, where_value
 
 __all__ = [
     "Status", "Behaviour", "Clock", "SimClock", "WallClock", "RobotConfig", "load_robot_config",
-    "MOTORS", "Driver", "DriverError", "IStallionError", "SourceError", "SourceErrors", "TILE_CM",
+    "DriverError", "IStallionError", "SourceError", "SourceErrors", "MOTORS", "SensorFrame", "TILE_CM",
     "Pose", "advance", "bearing_deg", "corner_transform", "tiles_to_cm", "wrap180", "wrap360",
-    "Mission", "load_mission", "ROLES", "Link", "Module", "REQUIRED", "Port", "PortError", "check_mapping",
-    "ConfigKind", "Registry", "default_registry", "Geometry", "Robot", "SensorFrame", "Where",
-    "load_file", "where_item", "where_key", "where_value", "where_of", "plain", "did_you_mean",
-    "validate_values", "Instructions", "load_instructions",
+    "resolve_include", "unknown_top_keys", "Instructions", "load_instructions", "Mission", "load_mission", "Module",
+    "REQUIRED", "Output", "Parameter", "Port", "PortError", "Setting", "check_mapping", "did_you_mean",
+    "validate_values", "ConfigKind", "Registry", "RegistryError", "default_registry", "Geometry", "Robot",
+    # the roles (executive.roles)
+    "ROLE_CLASSES", "ROLES", "BallLauncher", "ColourFilter", "Detour", "Driver", "Leg", "LightLocalizer",
+    "LineCrossing", "Link", "LocalizationError", "Magazine", "Maneuver", "Motion", "Navigator", "Salvo",
+    "ObstacleAvoider", "OdometryCorrector", "Odometer", "Pathfinder", "Pilot", "Routine",
+    "RunsOnSimulatedWorld", "ShotRun", "SimulatedDriver", "Situation", "Trip", "UltrasonicFilter",
+    "UltrasonicLocalizer",
+    "Where", "load_file", "where_item", "where_key", "where_value", "where_of", "plain",
 ]
 __version__ = "0.1.0"

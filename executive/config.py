@@ -15,35 +15,37 @@ set to null is removed).
 """
 from __future__ import annotations
 
+import os
 from dataclasses import asdict, dataclass, field, fields
 
 from .errors import SourceError, SourceErrors
-from .modules import ROLES
-from .ports import Port, check_mapping, did_you_mean
+from .includes import resolve_include, unknown_top_keys
+from .ports import PortError, Setting, check_mapping, did_you_mean
 from .robot import Geometry
+from .roles import ROLES
 from .yamlsrc import Where, load_file, plain, where_key, where_value
 
 TOP_KEYS = ("robot", "description", "include", "geometry", "control", "modules")
 
-GEOMETRY_PORTS = (
-    Port("wheel_diameter_cm", "float", 5.6, "cm", "drive wheel diameter (EV3 education tyre)", min=1.0, max=30.0),
-    Port("wheelbase_cm", "float", 15.0, "cm", "distance between the wheels' contact points", min=2.0, max=60.0),
-    Port("ultrasonic_offset_cm", "float", 8.0, "cm", "ultrasonic sensor ahead of the axle centre", min=0.0),
-    Port("colour_behind_cm", "float", 5.0, "cm", "colour sensors behind the axle centre", min=0.0),
-    Port("colour_separation_cm", "float", 12.0, "cm", "lateral distance between the two colour sensors",
+GEOMETRY_SETTINGS = (
+    Setting("wheel_diameter_cm", "float", 5.6, "cm", "drive wheel diameter (EV3 education tyre)", min=1.0, max=30.0),
+    Setting("wheelbase_cm", "float", 15.0, "cm", "distance between the wheels' contact points", min=2.0, max=60.0),
+    Setting("ultrasonic_offset_cm", "float", 8.0, "cm", "ultrasonic sensor ahead of the axle centre", min=0.0),
+    Setting("colour_behind_cm", "float", 5.0, "cm", "colour sensors behind the axle centre", min=0.0),
+    Setting("colour_separation_cm", "float", 12.0, "cm", "lateral distance between the two colour sensors",
          min=0.5),
-    Port("max_motor_dps", "float", 1050.0, "deg/s", "drive motor top speed (EV3 large motor)", min=1.0),
+    Setting("max_motor_dps", "float", 1050.0, "deg/s", "drive motor top speed (EV3 large motor)", min=1.0),
 )
 
-CONTROL_PORTS = (
-    Port("period_s", "float", 0.02, "s", "control cycle: read sensors, services, apply motors",
+CONTROL_SETTINGS = (
+    Setting("period_s", "float", 0.02, "s", "control cycle: read sensors, services, apply motors",
          min=0.001, max=1.0),
-    Port("tick_hz", "float", 25.0, "Hz", "behaviour-tree tick rate (a divisor of the control rate)",
+    Setting("tick_hz", "float", 25.0, "Hz", "behaviour-tree tick rate (a divisor of the control rate)",
          min=0.1, max=1000.0),
-    Port("max_time_s", "float", 900.0, "s", "a run that has not finished by then fails", min=0.0),
+    Setting("max_time_s", "float", 900.0, "s", "a run that has not finished by then fails", min=0.0),
 )
 
-SERVICE_PORT = Port("rate_hz", "float", 0.0, "Hz", "service update rate; 0 = every control cycle",
+SERVICE_SETTING = Setting("rate_hz", "float", 0.0, "Hz", "service update rate; 0 = every control cycle",
                     min=0.0)
 
 
@@ -70,6 +72,9 @@ class ModuleChoice:
 
 @dataclass
 class RobotConfig:
+    """A checked robot config: its geometry, control rates and the chosen
+    implementation (class and settings) of each role."""
+
     path: str
     name: str
     geometry: Geometry
@@ -79,18 +84,20 @@ class RobotConfig:
     def with_settings(self, role: str, **overrides) -> "RobotConfig":
         """A copy with some settings of one module replaced (command-line options)."""
         choice = self.modules[role]
-        ports = {p.name: p for p in choice.cls.PORTS}
+        ports = {p.name: p for p in choice.cls.SETTINGS}
         settings = dict(choice.settings)
         for k, v in overrides.items():
-            if k in ports:
-                settings[k] = ports[k].coerce(v)
+            if k not in ports:
+                raise PortError(f"{role} '{choice.use}': unknown setting '{k}'{did_you_mean(k, ports)} "
+                                f"(known: {', '.join(ports) or 'none'})")
+            settings[k] = ports[k].coerce(v)
         mods = dict(self.modules)
         mods[role] = ModuleChoice(role, choice.use, choice.cls, settings, choice.rate_hz, choice.where)
         return RobotConfig(self.path, self.name, self.geometry, self.control, mods)
 
     def with_module(self, role: str, cls: type) -> "RobotConfig":
         """A copy with one more module at its default settings (e.g. --link adds a link)."""
-        settings = {p.name: p.default for p in cls.PORTS if not p.required}
+        settings = {p.name: p.default for p in cls.SETTINGS if not p.required}
         mods = dict(self.modules)
         mods[role] = ModuleChoice(role, cls.NAME, cls, settings)
         return RobotConfig(self.path, self.name, self.geometry, self.control, mods)
@@ -100,45 +107,29 @@ def _block(doc, key, ports, path, errors, what):
     raw = doc.get(key) if isinstance(doc, dict) else None
     checked = check_mapping(raw, ports, path, what,
                             where=where_value(doc, key, path) if raw is not None else Where(path))
-    for k in checked.refs:
-        errors.append(where_value(raw, k, path).error(f"{what}: '{k}' cannot be a reference"))
     errors.extend(checked.errors)
     return checked.values
 
 
-def _included(doc, path: str, registry, stack: tuple) -> "RobotConfig | None":
+def _included(doc, registry, stack: tuple) -> "RobotConfig | None":
     """The config this one includes, loaded and checked on its own."""
-    import os
-
     inc = doc.get("include")
     if inc is None:
         return None
-    w = where_value(doc, "include", path)
-    if not isinstance(inc, str):
-        raise SourceErrors([w.error("'include' takes one robot config file name")])
-    target = inc if os.path.isabs(inc) else os.path.join(os.path.dirname(path), inc)
-    real = os.path.realpath(target)
-    if real in stack:
-        chain = " → ".join(os.path.basename(p) for p in stack + (real,))
-        raise SourceErrors([w.error(f"include cycle: {chain}")])
-    if not os.path.exists(target):
-        raise SourceErrors([w.error(f"included robot config '{inc}' does not exist")])
+    target, error = resolve_include(inc, where_value(doc, "include", stack[-1]), stack, "robot config")
+    if error is not None:
+        raise SourceErrors([error])
     return load_robot_config(target, registry, stack)
 
 
 def parse_robot_config(doc, path: str, registry, _stack: tuple = ()) -> RobotConfig:
-    import os
-
     errors: list[SourceError] = []
     if not isinstance(doc, dict):
         raise SourceErrors([Where(path).error("a robot config is a mapping with 'modules'")])
-    for key in doc:
-        if key not in TOP_KEYS:
-            errors.append(where_key(doc, key, path).error(
-                f"unknown top-level key '{key}'{did_you_mean(str(key), TOP_KEYS)} (known: {', '.join(TOP_KEYS)})"))
-    base = _included(doc, path, registry, _stack + (os.path.realpath(path),))
-    geometry = _block(doc, "geometry", GEOMETRY_PORTS, path, errors, "geometry")
-    control = _block(doc, "control", CONTROL_PORTS, path, errors, "control")
+    errors.extend(unknown_top_keys(doc, path, TOP_KEYS))
+    base = _included(doc, registry, _stack + (os.path.realpath(path),))
+    geometry = _block(doc, "geometry", GEOMETRY_SETTINGS, path, errors, "geometry")
+    control = _block(doc, "control", CONTROL_SETTINGS, path, errors, "control")
     if base is not None:  # the included values, where this file does not say otherwise
         given_g, given_c = doc.get("geometry") or {}, doc.get("control") or {}
         geometry = {**asdict(base.geometry), **{k: v for k, v in geometry.items() if k in given_g}}
@@ -175,12 +166,10 @@ def parse_robot_config(doc, path: str, registry, _stack: tuple = ()) -> RobotCon
             errors.append(uw.error(f"{role}: no implementation '{use}'{did_you_mean(use, impls)} (known: {known})"))
             continue
         cls = impls[use]
-        ports = tuple(cls.PORTS) + ((SERVICE_PORT,) if cls.SERVICE else ())
+        ports = tuple(cls.SETTINGS) + ((SERVICE_SETTING,) if cls.SERVICE else ())
         checked = check_mapping(body_map, ports, path, f"{role} '{use}'",
                                 where=where_value(raw_mods, role, path), ignore=("use",))
         errors.extend(checked.errors)
-        for k in checked.refs:
-            errors.append(where_value(body_map, k, path).error(f"{role}: '{k}' cannot be a reference"))
         settings = dict(checked.values)
         rate = settings.pop("rate_hz", 0.0) if cls.SERVICE else 0.0
         modules[role] = ModuleChoice(role, use, cls, settings, rate, rw)
@@ -208,5 +197,5 @@ def robot_config_from_dict(data: dict, registry, path: str = "<robot config>") -
     return parse_robot_config(load_text(json.dumps(plain(data)), path), path, registry)
 
 
-assert {f.name for f in fields(Geometry)} == {p.name for p in GEOMETRY_PORTS}
-assert {f.name for f in fields(Control)} == {p.name for p in CONTROL_PORTS}
+assert {f.name for f in fields(Geometry)} == {p.name for p in GEOMETRY_SETTINGS}
+assert {f.name for f in fields(Control)} == {p.name for p in CONTROL_SETTINGS}

@@ -24,7 +24,3 @@ class SourceErrors(IStallionError):
 
 class DriverError(IStallionError):
     """A robot driver could not start or lost its devices."""
-
-
-class MissionAborted(IStallionError):
-    """A run was stopped from outside (Ctrl-C, SIGTERM, emergency stop)."""

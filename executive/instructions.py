@@ -11,12 +11,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from .includes import unknown_top_keys
 from .errors import SourceError, SourceErrors
-from .ports import Port, PortError, did_you_mean
+from .ports import PortError, Setting, did_you_mean
 from .yamlsrc import Where, load_file, plain, where_item, where_key, where_value
 
-ITEM_PORTS = {"waypoint": Port("waypoint", "point", description="a point to visit, in tiles"),
-              "fire": Port("fire", "int", 1, description="balls to fire", min=1)}
+ITEM_PORTS = {"waypoint": Setting("waypoint", "point", description="a point to visit, in tiles"),
+              "fire": Setting("fire", "int", 1, description="balls to fire", min=1)}
 
 
 @dataclass
@@ -63,11 +64,14 @@ def _like(initial, value, key, w, errors):
     else:
         kind = "any"
     try:
-        v = Port(key, kind).coerce(value)
+        v = Setting(key, kind).coerce(value)
         return list(v) if kind == "point" else v
     except PortError as exc:
         errors.append(w.error(str(exc)))
         return initial
+
+
+TOP_KEYS = ("parameters", "items")
 
 
 def load_instructions(path: str) -> Instructions:
@@ -79,10 +83,7 @@ def load_instructions(path: str) -> Instructions:
     ins = Instructions(path)
     if not isinstance(doc, dict):
         raise SourceErrors([Where(path).error("instructions are a mapping with 'parameters' and 'items'")])
-    for key in doc:
-        if key not in ("parameters", "items"):
-            errors.append(where_key(doc, key, path).error(
-                f"unknown key '{key}'{did_you_mean(str(key), ('parameters', 'items'))} (known: parameters, items)"))
+    errors.extend(unknown_top_keys(doc, path, TOP_KEYS))
     params = doc.get("parameters") or {}
     if not isinstance(params, dict):
         errors.append(where_value(doc, "parameters", path).error("'parameters' is a mapping of name: value"))

@@ -9,7 +9,7 @@ from py_trees.common import Access, Status
 
 from .behaviour import Behaviour
 from .conditions import OPS, compare
-from .ports import Port
+from .ports import Output, Port
 
 
 class Success(Behaviour):
@@ -55,16 +55,11 @@ class Wait(Behaviour):
 class Set(Behaviour):
     TYPE = "set"
     DESCRIPTION = "write a value to a blackboard key"
-    PORTS = (Port("key", "str", description="blackboard key", allow_ref=False),
+    PORTS = (Output("key", "any", description="the blackboard key written"),
              Port("value", "any", description="value to write (a ${key} copies another key)"))
 
-    def __init__(self, name="", params=None, refs=None):
-        super().__init__(name, params, refs)
-        self.out = self.attach_blackboard_client(name=f"{self.name} out")
-        self.out.register_key(key=self.params["key"], access=Access.WRITE)
-
     def update(self) -> Status:
-        self.out.set(self.params["key"], self.param("value"))
+        self.write("key", self.param("value"))
         return Status.SUCCESS
 
 

@@ -13,8 +13,9 @@ from typing import Any
 import py_trees
 
 from .errors import SourceError, SourceErrors
+from .includes import resolve_include, unknown_top_keys
 from .nodes import ALL as NODE_KINDS, COMPOSITES, DECORATORS
-from .ports import Port, PortError, Ref, check_mapping, did_you_mean, outside, parse_ref
+from .ports import Output, Port, PortError, Ref, check_mapping, did_you_mean, outside, parse_ref
 from .yamlsrc import Where, load_file, plain, where_item, where_key, where_of, where_value
 
 TOP_KEYS = ("mission", "description", "blackboard", "include", "subtrees", "root")
@@ -42,12 +43,20 @@ class NodeSpec:
 
 @dataclass
 class Mission:
+    """A checked mission file, ready to build a fresh tree for each run.
+
+    `blackboard` holds the initial values (included files' first, this
+    file's own over them); `requires` the roles its behaviours need; `writes`
+    every blackboard key a node of the tree writes (its outputs).
+    """
+
     path: str
     name: str
     description: str
     blackboard: dict
     root: NodeSpec
     requires: set
+    writes: set = field(default_factory=set)
 
     def node_count(self) -> int:
         return self.root.count()
@@ -98,11 +107,7 @@ class _Loader:
             self.errors.append(Where(path).error("a mission file is a mapping with a 'root' node"
                                                  + ("" if doc is not None else " (the file is empty)")))
             return None
-        for key in doc:
-            if key not in TOP_KEYS:
-                self.errors.append(where_key(doc, key, path).error(
-                    f"unknown top-level key '{key}'{did_you_mean(str(key), TOP_KEYS)} "
-                    f"(known: {', '.join(TOP_KEYS)})"))
+        self.errors.extend(unknown_top_keys(doc, path, TOP_KEYS))
         pieces = {"path": path, "doc": doc, "blackboard": {}, "subtrees": {}, "stack": stack + (real,)}
         bb = doc.get("blackboard")
         if bb is not None:
@@ -145,18 +150,9 @@ class _Loader:
         return pieces
 
     def include(self, item, w: Where, stack: tuple) -> dict | None:
-        if not isinstance(item, str):
-            self.errors.append(w.error("include takes a file name"))
-            return None
-        base = os.path.dirname(stack[-1])
-        target = item if os.path.isabs(item) else os.path.join(base, item)
-        real = os.path.realpath(target)
-        if real in stack:
-            chain = " → ".join(os.path.basename(p) for p in stack + (real,))
-            self.errors.append(w.error(f"include cycle: {chain}"))
-            return None
-        if not os.path.exists(target):
-            self.errors.append(w.error(f"included file '{item}' does not exist"))
+        target, error = resolve_include(item, w, stack)
+        if error is not None:
+            self.errors.append(error)
             return None
         return self.load(target, stack)
 
@@ -226,9 +222,9 @@ class _Loader:
                 if value is not None:
                     self.bounded.append((where_value(body, port.name, path), port, value, type_))
         self.requires.update(cls.REQUIRES)
-        self.written.update(cls.WRITES)
-        if type_ == "set" and isinstance(checked.values.get("key"), str):
-            self.written.add(checked.values["key"])
+        for port in cls.PORTS:  # the keys this node writes (its outputs, as the mission maps them)
+            if isinstance(port, Output) and isinstance(checked.values.get(port.name), str):
+                self.written.add(checked.values[port.name])
         name = checked.values.pop("name", "") or type_
         return NodeSpec(type_, "leaf", name, tw, checked.values, checked.refs, cls=cls)
 
@@ -242,8 +238,6 @@ class _Loader:
         body = body if body is not None else {}
         checked = check_mapping(body, ports, path, type_, where=body_w, ignore=(child_key,))
         self.errors.extend(checked.errors)
-        for k, ref in checked.refs.items():  # control nodes take plain values only
-            self.errors.append(where_value(body, k, path).error(f"{type_}: '{k}' cannot be a reference"))
         name = checked.values.pop("name", "") or type_
         spec = NodeSpec(type_, kind.kind, name, tw, checked.values, node_kind=kind)
         raw_children = body.get(child_key)
@@ -348,7 +342,8 @@ def load_mission(path: str, registry, extra_keys=()) -> Mission:
     if loader.errors:
         raise SourceErrors(_sorted(loader.errors))
     return Mission(path=path, name=pieces["name"], description=str(pieces["doc"].get("description", "")),
-                   blackboard=blackboard, root=root, requires=loader.requires)
+                   blackboard=blackboard, root=root, requires=loader.requires,
+                   writes=set(loader.written) - set(extra_keys))
 
 
 def _sorted(errors):

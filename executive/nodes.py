@@ -12,7 +12,7 @@ import py_trees
 from py_trees.common import Access, OneShotPolicy, ParallelPolicy, Status
 
 from .conditions import OPS, compare
-from .ports import Port
+from .ports import Setting
 
 
 @dataclass(frozen=True)
@@ -20,7 +20,7 @@ class NodeKind:
     type: str
     kind: str  # "composite" or "decorator"
     description: str
-    ports: tuple[Port, ...]
+    ports: tuple[Setting, ...]
     build: Callable[..., py_trees.behaviour.Behaviour]
 
 
@@ -72,8 +72,8 @@ def _parallel(name, children, policy, synchronise):
     return py_trees.composites.Parallel(name=name, policy=pol, children=children)
 
 
-MEMORY = Port("memory", "bool", True, description="remember the running child between ticks "
-              "(false: re-evaluate from the first child every tick, i.e. reactive)", allow_ref=False)
+MEMORY = Setting("memory", "bool", True, description="remember the running child between ticks "
+              "(false: re-evaluate from the first child every tick, i.e. reactive)")
 
 COMPOSITES = {
     "sequence": NodeKind("sequence", "composite", "children in order until one fails",
@@ -85,29 +85,27 @@ COMPOSITES = {
                          lambda name, children, memory: py_trees.composites.Selector(
                              name=name, memory=memory, children=children)),
     "parallel": NodeKind("parallel", "composite", "all children every tick",
-                         (Port("policy", "str", "all", choices=("all", "one", "selected"),
+                         (Setting("policy", "str", "all", choices=("all", "one", "selected"),
                                description="success when all succeed, when one succeeds, "
-                                           "or when the first child succeeds", allow_ref=False),
-                          Port("synchronise", "bool", True, description="do not re-tick children "
-                               "that already succeeded", allow_ref=False)),
+                                           "or when the first child succeeds"),
+                          Setting("synchronise", "bool", True, description="do not re-tick children "
+                               "that already succeeded")),
                          _parallel),
 }
 
 DECORATORS = {
     "repeat": NodeKind("repeat", "decorator", "run the child until it has succeeded `count` times "
                        "(-1: forever); fails when the child fails",
-                       (Port("count", "int", -1, description="successes needed; -1 repeats forever",
-                             min=-1, allow_ref=False),),
+                       (Setting("count", "int", -1, description="successes needed; -1 repeats forever",
+                             min=-1),),
                        lambda name, child, count: py_trees.decorators.Repeat(
                            name=name, child=child, num_success=count)),
     "retry": NodeKind("retry", "decorator", "re-run a failing child up to `count` failures",
-                      (Port("count", "int", 3, description="failures allowed before failing", min=1,
-                            allow_ref=False),),
+                      (Setting("count", "int", 3, description="failures allowed before failing", min=1),),
                       lambda name, child, count: py_trees.decorators.Retry(
                           name=name, child=child, num_failures=count)),
     "timeout": NodeKind("timeout", "decorator", "fail the child after `seconds` on the executive clock",
-                        (Port("seconds", "float", description="time limit", unit="s", min=0.0,
-                              allow_ref=False),),
+                        (Setting("seconds", "float", description="time limit", unit="s", min=0.0),),
                         lambda name, child, seconds: ClockTimeout(name=name, child=child, duration=seconds)),
     "invert": NodeKind("invert", "decorator", "success becomes failure and the other way round", (),
                        lambda name, child: py_trees.decorators.Inverter(name=name, child=child)),
@@ -116,17 +114,17 @@ DECORATORS = {
     "force_failure": NodeKind("force_failure", "decorator", "a succeeding child counts as failure", (),
                               lambda name, child: py_trees.decorators.SuccessIsFailure(name=name, child=child)),
     "one_shot": NodeKind("one_shot", "decorator", "run the child once, then keep its result",
-                         (Port("on", "str", "success", choices=("success", "completion"),
-                               description="latch on success only, or on any completion", allow_ref=False),),
+                         (Setting("on", "str", "success", choices=("success", "completion"),
+                               description="latch on success only, or on any completion"),),
                          lambda name, child, on: py_trees.decorators.OneShot(
                              name=name, child=child,
                              policy=OneShotPolicy.ON_SUCCESSFUL_COMPLETION if on == "success"
                              else OneShotPolicy.ON_COMPLETION)),
     "guard": NodeKind("guard", "decorator", "run the child only while a blackboard condition holds "
                       "(checked every tick; fails and stops the child when it does not)",
-                      (Port("key", "str", description="blackboard key", allow_ref=False),
-                       Port("op", "str", "==", choices=tuple(OPS), description="comparison", allow_ref=False),
-                       Port("value", "any", None, description="value to compare with", allow_ref=False)),
+                      (Setting("key", "str", description="blackboard key"),
+                       Setting("op", "str", "==", choices=tuple(OPS), description="comparison"),
+                       Setting("value", "any", None, description="value to compare with")),
                       _guard),
 }
 

@@ -1,6 +1,15 @@
-"""Port declarations: every behaviour, module and config block says which
-parameters it takes (name, type, default, unit, description), next to its
-code, so files are validated and documented from the declarations.
+"""Parameter declarations, next to the code that takes them, so files are
+validated and documented from the declarations (as BT.CPP's ports).
+
+- `Port`: a behaviour's input. Its value is written in the mission, or a
+  `${key}` reference read from the blackboard when the node starts.
+- `Output`: a behaviour's output. Its value in the mission is the name of the
+  blackboard key the behaviour writes (the declaration gives the default key),
+  so a mission can remap it; the loader knows every key a mission writes.
+- `Setting`: a module's or a config block's setting: a plain value, never a
+  reference (modules are made before any blackboard exists).
+
+Each has a name, a type, a default (or REQUIRED), a unit and a description.
 """
 from __future__ import annotations
 
@@ -10,7 +19,6 @@ import re
 from dataclasses import dataclass, field
 from typing import Any
 
-from .errors import SourceError
 from .yamlsrc import Where, plain, where_key, where_of, where_value
 
 
@@ -42,7 +50,9 @@ class PortError(ValueError):
 
 
 @dataclass(frozen=True)
-class Port:
+class Parameter:
+    """What the three kinds share: a named, typed value with a default and bounds."""
+
     name: str
     type: str
     default: Any = REQUIRED
@@ -51,11 +61,12 @@ class Port:
     choices: tuple | None = None
     min: float | None = None
     max: float | None = None
-    # the value may be a "${key}" reference to the blackboard
-    allow_ref: bool = True
     # points only: a blackboard key holding the field size [nx, ny] (tiles); the
     # loader rejects a point outside it (e.g. within="field_size")
     within: str | None = None
+
+    direction = "setting"   # how listings name the kind
+    allow_ref = False        # whether a "${key}" reference may stand for the value
 
     def __post_init__(self):
         if self.type not in TYPES:
@@ -66,7 +77,7 @@ class Port:
         return self.default is REQUIRED
 
     def describe(self) -> dict:
-        d = {"name": self.name, "type": self.type, "unit": self.unit,
+        d = {"name": self.name, "direction": self.direction, "type": self.type, "unit": self.unit,
              "description": self.description, "required": self.required}
         d["default"] = None if self.required else self.default
         if self.choices:
@@ -139,6 +150,37 @@ class Port:
             if self.max is not None and out > self.max:
                 raise PortError(f"'{self.name}' must be ≤ {self.max}{_unit(self.unit)}, got {out}")
         return out
+
+
+
+@dataclass(frozen=True)
+class Port(Parameter):
+    """A behaviour's input port: a value, or a `${key}` reference (unless `allow_ref` is False)."""
+
+    allow_ref: bool = True
+    direction = "in"
+
+
+@dataclass(frozen=True)
+class Output(Parameter):
+    """A behaviour's output port: the mission gives the blackboard key written
+    (`default` is the key when it does not); `type` is the type of what is written."""
+
+    direction = "out"
+
+    def coerce(self, value: Any) -> Any:
+        value = plain(value)
+        if not isinstance(value, str) or not value.isidentifier():
+            raise PortError(f"'{self.name}' is an output: it names the blackboard key written "
+                            f"(letters, digits, _), got {_show(value)}")
+        return value
+
+
+@dataclass(frozen=True)
+class Setting(Parameter):
+    """A module's or config block's setting: a plain value, never a reference."""
+
+    direction = "setting"
 
 
 def _unit(unit: str) -> str:
@@ -233,8 +275,10 @@ def check_mapping(mapping, ports, path: str, what: str, *, where: Where | None =
         ref = parse_ref(raw)
         if ref is not None:
             if not port.allow_ref:
+                kind = {"out": "an output (it names the key written)",
+                        "setting": "a setting"}.get(port.direction, "a plain value")
                 out.errors.append(where_value(mapping, key, path).error(
-                    f"{what}: '{key}' cannot be a blackboard reference"))
+                    f"{what}: '{key}' cannot be a blackboard reference: it is {kind}"))
             elif ref_types is not None and ref.key not in ref_types:
                 hint = _did_you_mean(ref.key, ref_types)
                 out.errors.append(where_value(mapping, key, path).error(
@@ -277,7 +321,3 @@ def validate_values(ports, values: dict, what: str) -> dict:
                 raise PortError(f"{what}: missing required parameter '{p.name}'")
             out[p.name] = p.default
     return out
-
-
-def first_error(errors: list[SourceError]) -> SourceError | None:
-    return errors[0] if errors else None

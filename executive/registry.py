@@ -11,8 +11,9 @@ from typing import Callable
 
 from .behaviour import Behaviour
 from .errors import IStallionError
-from .modules import ROLES, Module
+from .modules import Module
 from .ports import did_you_mean
+from .roles import ROLE_CLASSES, ROLES, missing_members
 
 ENTRY_POINT_GROUP = "istallion.plugins"
 
@@ -33,6 +34,16 @@ class ConfigKind:
 
 @dataclass
 class Registry:
+    """Every node type, module implementation, file kind and command the
+    installed plugins provide, with the plugin each came from.
+
+    Plugins fill it from their `register(registry)` entry point. It refuses
+    what would break the contracts: a behaviour without a TYPE, a module that
+    does not subclass its role's class (`executive.roles`) or leaves one of
+    its abstract members out, and a second plugin claiming a name already
+    taken (naming both plugins).
+    """
+
     behaviours: dict[str, type] = field(default_factory=dict)
     modules: dict[str, dict[str, type]] = field(default_factory=lambda: {r: {} for r in ROLES})
     config_kinds: dict[str, ConfigKind] = field(default_factory=dict)
@@ -58,8 +69,21 @@ class Registry:
         if cls.ROLE not in ROLES:
             raise RegistryError(f"{self._current}: {cls.__name__} has unknown role '{cls.ROLE}'"
                                 f"{did_you_mean(cls.ROLE, ROLES)}")
+        base = ROLE_CLASSES[cls.ROLE]
+        if not issubclass(cls, base):
+            raise RegistryError(f"{self._current}: {cls.__name__} ({cls.ROLE} '{cls.NAME}') must subclass "
+                                f"executive.roles.{base.__name__}")
+        missing = missing_members(cls)
+        if missing:
+            raise RegistryError(f"{self._current}: {cls.__name__} ({cls.ROLE} '{cls.NAME}') does not "
+                                f"implement {', '.join(f'{base.__name__}.{m}' for m in missing)}")
+        key = f"m:{cls.ROLE}:{cls.NAME}"
+        known = self.modules[cls.ROLE].get(cls.NAME)
+        if known is not None and known is not cls:
+            raise RegistryError(f"{self._current}: {cls.ROLE} '{cls.NAME}' is already registered "
+                                f"by {self.origins.get(key)}")
         self.modules[cls.ROLE][cls.NAME] = cls
-        self.origins[f"m:{cls.ROLE}:{cls.NAME}"] = self._current
+        self.origins[key] = self._current
         return cls
 
     def add_config_kind(self, kind: ConfigKind) -> None:
@@ -67,7 +91,11 @@ class Registry:
 
     def add_command(self, name: str, run: Callable) -> None:
         """A sub-command of `istallion` a plugin provides (e.g. `gcs`)."""
+        if name in self.commands and self.commands[name] is not run:
+            raise RegistryError(f"{self._current}: command '{name}' is already registered "
+                                f"by {self.origins.get('c:' + name)}")
         self.commands[name] = run
+        self.origins["c:" + name] = self._current
 
     # -- looking up ------------------------------------------------------------
     def module_class(self, role: str, name: str) -> type:
@@ -107,13 +135,14 @@ class Registry:
             ],
             "behaviours": [
                 {"type": t, "description": c.DESCRIPTION, "plugin": self.origins.get("b:" + t),
-                 "requires": list(c.REQUIRES), "ports": [p.describe() for p in c.PORTS]}
+                 "requires": list(c.REQUIRES), "ports": [p.describe() for p in c.PORTS],
+                 "outputs": [p.name for p in c.outputs()]}
                 for t, c in sorted(self.behaviours.items())
             ],
             "modules": [
                 {"role": role, "name": n, "description": c.DESCRIPTION,
                  "plugin": self.origins.get(f"m:{role}:{n}"), "service": c.SERVICE,
-                 "ports": [p.describe() for p in c.PORTS]}
+                 "settings": [p.describe() for p in c.SETTINGS]}
                 for role, impls in self.modules.items() for n, c in sorted(impls.items())
             ],
             "config_kinds": [{"name": k.name, "top_key": k.top_key, "description": k.description}

@@ -5,30 +5,15 @@ runs (or two tests) never share state.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Callable
+from dataclasses import dataclass
+from typing import Any, Callable
 
+from .clock import Clock
 from .errors import IStallionError
+from .frame import MOTORS, SensorFrame
 from .geometry import Pose
-
-if TYPE_CHECKING:  # pragma: no cover
-    from .clock import Clock
-    from .driver import Driver
-    from .modules import Module
-
-
-# the motors every driver offers: drive wheels, then the launcher (m1 loads/fires, m2 cocks)
-MOTORS = ("left", "right", "m1", "m2")
-
-
-@dataclass
-class SensorFrame:
-    """One reading of every sensor, taken at the start of a control cycle."""
-
-    t: float = 0.0
-    tacho_deg: dict[str, int] = field(default_factory=dict)
-    ultrasonic_cm: float | None = None
-    colour: dict[str, float] = field(default_factory=dict)  # "left" / "right" reflected light
+from .modules import Module
+from .roles import Driver, SimulatedDriver
 
 
 @dataclass(frozen=True)
@@ -48,9 +33,22 @@ class MissingModule(IStallionError):
 
 
 class Robot:
-    def __init__(self, driver: "Driver", modules: dict[str, "Module"], clock: "Clock",
+    """The robot as behaviours and modules see it, for one run.
+
+    It holds the driver, one module per role of the config, the executive
+    clock and the nominal geometry. Behaviours set motor speeds on it
+    (`drive`, `set_speeds`); the control loop applies them once per cycle.
+    `pause`, `resume`, `stop` and `emergency_stop` are how a link or a
+    behaviour asks the loop to hold or end the run; the loop polls
+    `estop_reason` and `stop_request` every cycle. `event` writes a line to
+    the trace and tells the listeners (a link forwards events as STATUSTEXT).
+    """
+
+    def __init__(self, driver: Driver, modules: dict[str, Module], clock: Clock,
                  geometry: Geometry | None = None, emit: Callable[..., None] | None = None):
         self.driver = driver
+        # the simulator behind the driver, where there is one: ground truth
+        self.simulator: SimulatedDriver | None = driver if isinstance(driver, SimulatedDriver) else None
         self.modules = dict(modules)
         self.modules["driver"] = driver
         self.clock = clock
@@ -60,6 +58,7 @@ class Robot:
         self.localization: dict | None = None
         self.paused = False
         self.estop_reason: str | None = None
+        self.stop_request: str | None = None
         self._emit = emit or (lambda kind, **data: None)
         self.listeners: list[Callable[..., None]] = []  # e.g. a link forwarding events as STATUSTEXT
 
@@ -106,11 +105,8 @@ class Robot:
     def stop(self, reason: str) -> None:
         """End the run at the next cycle (a ground station's stop): motors stop, status FAILURE."""
         self.stop_motors()
-        runner = getattr(self, "runner", None)
-        if runner is not None:
-            runner.request_stop(reason)
-        else:
-            self.emergency_stop(reason)
+        if self.stop_request is None:
+            self.stop_request = reason
 
     def pause(self) -> None:
         """Hold still: the tree is not ticked and the motors stay stopped until resume()."""
@@ -123,6 +119,10 @@ class Robot:
             self.paused = False
             self.event("resumed")
 
+    def true_pose(self) -> Pose | None:
+        """Ground truth where a simulator knows it, else None."""
+        return self.simulator.true_pose() if self.simulator is not None else None
+
     # events -----------------------------------------------------------------
     def event(self, kind: str, **data: Any) -> None:
         """Something worth a line in the trace (and a STATUSTEXT on a link)."""
@@ -132,7 +132,7 @@ class Robot:
 
     def record_localization(self, pose_est: Pose, corner: int) -> None:
         """Called by a localizer when it has set the field pose."""
-        truth = self.driver.true_pose()
+        truth = self.true_pose()
         self.localization = {"pose_est": pose_est.as_dict(), "corner": corner,
                              "pose_true": truth.as_dict() if truth else None,
                              "t": round(self.clock.now(), 6)}

@@ -30,6 +30,8 @@ DEFAULT_TEST_ROBOT = {"robot": "test-sim",
 
 @dataclass
 class BehaviourResult:
+    """What a behaviour test sees of its run."""
+
     status: str
     reason: str
     ticks: int
@@ -50,6 +52,8 @@ class BehaviourResult:
 
 
 class BehaviourHarness:
+    """The `run_behaviour` fixture: builds a one-node mission from YAML and runs it."""
+
     def __init__(self, tmp_path, config: RobotConfig, registry):
         self.tmp_path = tmp_path
         self.config = config
@@ -92,7 +96,7 @@ class BehaviourHarness:
             stats=result.stats, events=events, run=result, robot=root)
 
     def _has_seed(self) -> bool:
-        return any(p.name == "seed" for p in self.config.modules["driver"].cls.PORTS)
+        return any(p.name == "seed" for p in self.config.modules["driver"].cls.SETTINGS)
 
 
 def _read_lines(path):

@@ -1,16 +1,15 @@
 """A scripted fake robot for engine tests: kinematic wheels, no physics."""
 import math
 
-from executive import Behaviour, Driver, Module, Pose, Port, Registry, SensorFrame, Status
+from executive import Behaviour, OdometryCorrector, Pose, Port, Registry, SensorFrame, Setting, SimulatedDriver, Status
 from executive.leaves import register as register_core
 
 
-class KinematicDriver(Driver):
+class KinematicDriver(SimulatedDriver):
     """Wheels follow their commands at once; the pose is integrated exactly."""
 
     NAME = "kinematic"
-    SIMULATED = True
-    PORTS = (Port("seed", "int", 0, description="unused; accepted like a simulator's"),)
+    SETTINGS = (Setting("seed", "int", 0, description="unused; accepted like a simulator's"),)
 
     def bind(self, robot):
         super().bind(robot)
@@ -86,14 +85,22 @@ class Spin(Behaviour):
             self.robot.drive(0, 0)
 
 
-class Counter(Module):
-    ROLE = "odometry_corrector"
+class Counter(OdometryCorrector):
+    """A service that counts its calls (to test the service schedule)."""
+
     NAME = "counter"
-    SERVICE = True
 
     def bind(self, robot):
         super().bind(robot)
         self.calls = 0
+
+    active = True
+
+    def pause(self, owner):
+        pass
+
+    def resume(self, owner):
+        pass
 
     def update(self, frame, now):
         self.calls += 1

@@ -10,8 +10,10 @@ def test_plugins_json_lists_ports(capsys):
     assert main(["plugins", "--json"]) == 0
     info = json.loads(capsys.readouterr().out)
     wait = next(b for b in info["behaviours"] if b["type"] == "wait")
-    assert wait["ports"] == [{"name": "seconds", "type": "float", "unit": "s", "description": "how long",
-                              "required": True, "default": None, "min": 0.0}]
+    assert wait["ports"] == [{"name": "seconds", "direction": "in", "type": "float", "unit": "s",
+                              "description": "how long", "required": True, "default": None, "min": 0.0}]
+    setter = next(b for b in info["behaviours"] if b["type"] == "set")
+    assert setter["outputs"] == ["key"] and setter["ports"][0]["direction"] == "out"
     assert {c["type"] for c in info["control_nodes"]} >= {"sequence", "selector", "parallel", "timeout", "guard"}
     assert any(m["role"] == "odometer" and m["name"] == "midpoint" for m in info["modules"])
 
@@ -20,6 +22,19 @@ def test_plugins_text(capsys):
     assert main(["plugins"]) == 0
     out = capsys.readouterr().out
     assert "wait" in out and "seconds: float s, required" in out
+    assert "key (output): any, key required — the blackboard key written" in out
+
+
+def test_a_plugin_command_cannot_replace_a_built_in_one(capsys, monkeypatch):
+    from executive import cli
+    from executive.registry import Registry
+
+    reg = Registry().load_entry_points()
+    reg.load_one("impostor", lambda: lambda r: r.add_command("validate", lambda argv: 99))
+    monkeypatch.setattr(cli, "default_registry", lambda: reg)
+    assert main(["validate", "missions/square.yaml"]) == 0
+    err = capsys.readouterr().err
+    assert "plugin 'impostor' defines a command 'validate', which is built in; ignored" in err
 
 
 def test_show_ascii_and_dot(tmp_path, capsys):

@@ -231,12 +231,12 @@ def test_pause_holds_still_and_resume_continues(tmp_path):
     assert all(s["left"] == 0 for t, s in log if 0.2 + 1e-9 < t < 0.6 - 1e-9)
 
 
-def test_a_module_made_from_python_gets_its_port_defaults():
-    from executive import Module, Port
+def test_a_module_made_from_python_gets_its_setting_defaults():
+    from executive import Module, Setting
 
     class Tuned(Module):
         ROLE, NAME = "pilot", "tuned"
-        PORTS = (Port("gain", "float", 2.0), Port("name", "str"))
+        SETTINGS = (Setting("gain", "float", 2.0), Setting("name", "str"))
 
     m = Tuned(name="x")
     assert m.settings == {"gain": 2.0, "name": "x"}
@@ -252,3 +252,23 @@ def test_ctrl_c_stops_cleanly(tmp_path):
     assert all(v == 0.0 for v in runner.robot.driver.speeds.values())
     assert runner.robot.driver.stop_calls >= 1
     assert lines[-1]["type"] == "end" and lines[-1]["reason"] == "interrupted (Ctrl-C)"
+
+
+def test_a_stop_request_on_the_robot_ends_the_run_at_the_next_cycle(tmp_path):
+    from fakes import Counter
+
+    class StopAt(Counter):
+        NAME = "stop_at"
+
+        def update(self, frame, now):
+            if now >= 0.3:
+                self.robot.stop("the ground station said stop")
+
+    REG.add_module(StopAt)
+    cfg = robot_config_from_dict({"modules": {"driver": {"use": "kinematic"}, "odometer": {"use": "midpoint"},
+                                              "odometry_corrector": {"use": "stop_at"}}}, REG)
+    result, lines, runner = run(tmp_path, "root:\n  drive: {distance_cm: 500}\n", cfg=cfg)
+    assert result.status == "FAILURE" and result.reason == "the ground station said stop"
+    assert abs(result.sim_time_s - 0.3) < 1e-9          # the same cycle the request came in
+    assert lines[-1]["type"] == "end" and lines[-1]["reason"] == "the ground station said stop"
+    assert all(v == 0.0 for v in runner.robot.driver.speeds.values())

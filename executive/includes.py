@@ -1,0 +1,44 @@
+"""What every kind of YAML file shares: `include:` resolution and the check of
+its top-level keys. One implementation, so missions, robot configs and
+instructions report the same problems the same way.
+"""
+from __future__ import annotations
+
+import os
+from typing import Iterable
+
+from .errors import SourceError
+from .ports import did_you_mean
+from .yamlsrc import Where, where_key
+
+
+def resolve_include(item, w: Where, stack: tuple, what: str = "file",
+                    search: Iterable[str] = ()) -> tuple[str | None, SourceError | None]:
+    """The path `include: item` names, seen from the file on top of `stack`
+    (the real paths of the files including it, outermost first).
+
+    A relative name is taken beside the including file, then in each folder
+    of `search`. Returns (path, None), or (None, the error at `w`): not a
+    name, a cycle, or no such file.
+    """
+    if not isinstance(item, str) or not item:
+        return None, w.error(f"include takes a {what} name")
+    if "\x00" in item:
+        return None, w.error(f"included {what} name contains a NUL byte")
+    here = os.path.dirname(stack[-1]) if stack else "."
+    candidates = [item] if os.path.isabs(item) else [os.path.join(d, item) for d in (here, *search)]
+    target = next((c for c in candidates if os.path.exists(c)), None)
+    if target is None:
+        return None, w.error(f"included {what} '{item}' does not exist")
+    real = os.path.realpath(target)
+    if real in stack:
+        chain = " → ".join(os.path.basename(p) for p in stack + (real,))
+        return None, w.error(f"include cycle: {chain}")
+    return target, None
+
+
+def unknown_top_keys(doc: dict, path: str, known: tuple[str, ...]) -> list[SourceError]:
+    """One error for each top-level key of `doc` not in `known`, with did-you-mean."""
+    return [where_key(doc, key, path).error(
+                f"unknown top-level key '{key}'{did_you_mean(str(key), known)} (known: {', '.join(known)})")
+            for key in doc if key not in known]
