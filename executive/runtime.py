@@ -1,6 +1,9 @@
 """The control loop: read sensors → services → tick the tree (at its own
 rate) → apply motor commands → advance the clock. Whatever happens, the
 motors stop and the trace is closed.
+
+`Runner` does the control; `Recorder` keeps the record (trace, pose
+history, change tracking) apart from it.
 """
 from __future__ import annotations
 
@@ -17,10 +20,11 @@ from py_trees.common import Status
 from .clock import SimClock, WallClock
 from .config import RobotConfig
 from .driver import OnSimulatedWorld
+from .roles import SERVICE_ORDER, SimulatedDriver
 from .errors import IStallionError
 from .mission import Mission
-from .modules import SERVICE_ORDER
-from .robot import MOTORS, Robot
+from .frame import MOTORS
+from .robot import Robot
 from .trace import VERSION as TRACE_VERSION, ChangeTracker, Trace
 
 
@@ -78,7 +82,8 @@ def build_robot(config: RobotConfig, clock, emit=None, overrides: dict | None = 
 def prepare_blackboard(mission: Mission, robot: Robot, initial: dict | None) -> dict:
     """Initial values: the mission's, then what the world knows, then instructions."""
     values = dict(mission.blackboard)
-    for k, v in robot.driver.map_hints().items():
+    hints = robot.simulator.map_hints() if robot.simulator is not None else {}
+    for k, v in hints.items():
         if k in values:
             values[k] = v
     values.update(initial or {})
@@ -87,7 +92,99 @@ def prepare_blackboard(mission: Mission, robot: Robot, initial: dict | None) -> 
     return values
 
 
+def service_schedule(robot: Robot, config: RobotConfig) -> list[tuple[Any, int]]:
+    """Each service's update with how many control cycles apart it runs
+    (rate_hz 0: every cycle), in SERVICE_ORDER."""
+    period = config.control.period_s
+    services = sorted((m for m in robot.modules.values() if m.SERVICE),
+                      key=lambda m: SERVICE_ORDER.index(m.ROLE) if m.ROLE in SERVICE_ORDER else 99)
+    out = []
+    for m in services:
+        rate = config.modules[m.ROLE].rate_hz
+        out.append((m.update, max(1, round(1.0 / (rate * period))) if rate > 0 else 1))
+    return out
+
+
+class Recorder:
+    """What a run leaves behind: the trace, the pose history (the picture's
+    path) and the change tracking that keeps tick lines short. The control
+    loop tells it what happened; it never changes the run."""
+
+    def __init__(self, trace: Trace, clock):
+        self.trace = trace
+        self.clock = clock
+        self.history: dict = {"true": [], "est": []}
+        self.tracker: ChangeTracker | None = None
+
+    def emit(self, kind: str, **data) -> None:
+        """A robot event, stamped with the executive clock."""
+        self.trace.write({"type": "event", "t": self.clock.now(), "kind": kind, **data})
+
+    def start(self, runner: "Runner", root) -> None:
+        cfg = runner.config
+        self.tracker = ChangeTracker(root, Blackboard.storage)
+        self.trace.write({"type": "start", "version": TRACE_VERSION, "mission": runner.mission.name,
+                          "robot": cfg.name, "seed": runner.seed, "period_s": cfg.control.period_s,
+                          "tick_every": cfg.control.tick_every, "simulated": bool(self.clock.simulated),
+                          "nodes": [[n.name, type(n).__name__, n.parent.name if n.parent else None]
+                                    for n in root.iterate()]})
+
+    def blackboard(self, initial: dict) -> None:
+        self.trace.write({"type": "event", "t": 0.0, "kind": "blackboard", "values": initial})
+
+    def tick(self, ticks: int, now: float, robot: Robot, has_odometer: bool) -> None:
+        """The tick's line: changed statuses and keys, the poses, the driver's events first."""
+        changes = self.tracker.node_changes()
+        bb = self.tracker.bb_changes()
+        est = robot.pose if has_odometer else None
+        truth = robot.true_pose()
+        e = tr = None
+        if est is not None:
+            e = (est.x_cm, est.y_cm, est.theta_deg)
+            self.history["est"].append([now, *e])
+        if truth is not None:
+            tr = (truth.x_cm, truth.y_cm, truth.theta_deg)
+            self.history["true"].append([now, *tr])
+        self.driver_events(now, robot.driver.drain_events())
+        self.trace.write_tick(ticks, now, changes, bb, e, tr)
+
+    def driver_events(self, now: float, events) -> None:
+        for ev in events or []:
+            self.trace.write({"type": "event", "t": now, **ev})
+
+    def final_sample(self, now: float, robot: Robot) -> None:
+        truth = robot.true_pose()
+        if truth is not None:
+            self.history["true"].append([now, truth.x_cm, truth.y_cm, truth.theta_deg])
+        if robot.has("odometer"):
+            p = robot.pose
+            self.history["est"].append([now, p.x_cm, p.y_cm, p.theta_deg])
+
+    def end(self, now: float, status: str, reason: str, ticks: int, stats: dict) -> None:
+        self.trace.write({"type": "end", "t": now, "status": status, "reason": reason,
+                          "ticks": ticks, "stats": stats})
+        self.trace.close()
+
+
+class _Ended(Exception):
+    """The run is over (the loop's normal way out): status and reason."""
+
+    def __init__(self, status: Status, reason: str):
+        super().__init__(reason)
+        self.status, self.reason = status, reason
+
+
 class Runner:
+    """Runs one mission on one robot, from start to a clean stop.
+
+    The control loop: read sensors → services → tick the tree (every
+    `tick_every` cycles) → apply motor commands → advance the clock. It ends
+    when the root stops running, on a stop or emergency stop the robot
+    reports, at the time limit, on Ctrl-C or SIGTERM, or when anything
+    raises; whichever it is, the motors stop, every module is told and
+    closed, and the trace gets its `end` line. `run()` returns a RunResult.
+    """
+
     def __init__(self, mission: Mission, config: RobotConfig, *, trace_path: str | None = None,
                  initial: dict | None = None, overrides: dict | None = None,
                  realtime: bool = False, seed: int | None = None, max_time_s: float | None = None,
@@ -106,155 +203,165 @@ class Runner:
         self.robot: Robot | None = None
 
     def request_stop(self, reason: str) -> None:
-        """Stop the run at the next cycle (emergency stop, a ground station)."""
+        """Stop the run at the next cycle (from another thread, a test's time-out)."""
         self.stop_reason = reason
 
-    def run(self) -> RunResult:
-        wall0 = time.perf_counter()
-        trace = Trace.open(self.trace_path)
+    # -- the steps -------------------------------------------------------------------
+    def _build(self) -> None:
+        """Everything a run needs, before anything moves."""
+        self.wall0 = time.perf_counter()
+        self.recorder = Recorder(Trace.open(self.trace_path), None)
         Blackboard.clear()
-        root = self.mission.build()
-        cfg = self.config
-        driver_cls = cfg.modules["driver"].cls
-        simulated = driver_cls.SIMULATED or self.world_driver is not None
-        clock = SimClock() if simulated and not self.realtime else WallClock()
-        robot = build_robot(cfg, clock, overrides=self.overrides, world_driver=self.world_driver,
-                            emit=lambda kind, **data: trace.write({"type": "event", "t": clock.now(),
-                                                                   "kind": kind, **data}))
-        robot.runner = self
-        self.robot = robot
-        tree = py_trees.trees.BehaviourTree(root)
-        tracker = ChangeTracker(root, Blackboard.storage)
-        period = cfg.control.period_s
-        tick_every = cfg.control.tick_every
-        services = sorted((m for m in robot.modules.values() if m.SERVICE),
-                          key=lambda m: SERVICE_ORDER.index(m.ROLE) if m.ROLE in SERVICE_ORDER else 99)
-        # each service with how many control cycles apart it runs (rate_hz 0: every cycle)
-        service_calls = [(m.update, max(1, round(1.0 / (cfg.modules[m.ROLE].rate_hz * period)))
-                          if cfg.modules[m.ROLE].rate_hz > 0 else 1) for m in services]
-        history = {"true": [], "est": []}
-        status, reason, errors = Status.INVALID, "", []
-        cycle = ticks = 0
+        self.root = self.mission.build()
+        driver_cls = self.config.modules["driver"].cls
+        simulated = issubclass(driver_cls, SimulatedDriver) or self.world_driver is not None
+        self.clock = SimClock() if simulated and not self.realtime else WallClock()
+        self.recorder.clock = self.clock
+        self.robot = build_robot(self.config, self.clock, overrides=self.overrides,
+                                 world_driver=self.world_driver, emit=self.recorder.emit)
+        self.tree = py_trees.trees.BehaviourTree(self.root)
+        self.services = service_schedule(self.robot, self.config)
+        self.status, self.reason, self.errors = Status.INVALID, "", []
+        self.cycle = self.ticks = 0
+        self.applied: dict = {}
+        self.started = False  # the driver came up; a failure before is a setup problem (bad input)
+
+    def _start(self) -> None:
+        """Bring the robot up: devices, blackboard, instructions, the tree's setup."""
+        robot = self.robot
+        self.recorder.start(self, self.root)
+        robot.driver.start()
+        self.started = True
+        initial = prepare_blackboard(self.mission, robot, self.initial)
+        if robot.has("link"):
+            link = robot.module("link")
+            link.begin(dict(initial))
+            if self.instructions is not None:
+                link.deliver(self.instructions)
+        self.recorder.blackboard(initial)
+        self.tree.setup(robot=robot)
+        self.has_odometer = robot.has("odometer")
+
+    def _stop_wanted(self) -> str | None:
+        """A stop asked for since the last cycle: by a test or thread, the robot, an e-stop."""
+        robot = self.robot
+        if self.stop_reason is None and robot.stop_request is not None:
+            self.stop_reason = robot.stop_request
+        if self.stop_reason is None and robot.estop_reason is not None:
+            self.stop_reason = f"emergency stop: {robot.estop_reason}"
+        return self.stop_reason
+
+    def _cycle(self) -> None:
+        """One control cycle; raises _Ended when the run is over."""
+        robot, driver = self.robot, self.robot.driver
+        frame = driver.read()
+        robot.frame = frame
+        now = self.clock.now()
+        cycle = self.cycle
+        for update, n in self.services:
+            if n == 1 or cycle % n == 0:
+                update(frame, now)
+        stop = self._stop_wanted()
+        if stop is not None:
+            raise _Ended(Status.FAILURE, stop)
+        if robot.paused:
+            if self.applied != _ZERO:
+                driver.command(_ZERO)
+                self.applied = dict(_ZERO)
+        elif cycle % self.config.control.tick_every == 0:
+            self._tick(now)
+        if not robot.paused:
+            # only what changed: a motor not named keeps its last command
+            changed = {m: v for m, v in robot.commands.items() if self.applied.get(m) != v}
+            if changed:
+                driver.command(changed)
+                self.applied.update(changed)
+        period = self.config.control.period_s
+        if robot.simulator is not None:
+            robot.simulator.advance(period)
+        self.clock.advance(period)
+        self.cycle += 1
+        if now >= self.max_time_s:
+            raise _Ended(Status.FAILURE, f"time limit of {self.max_time_s:g} s reached")
+
+    def _tick(self, now: float) -> None:
+        """Tick the tree once and record it; raises _Ended when the root stopped running."""
+        tree, root = self.tree, self.root
+        if tree.visitors or tree.pre_tick_handlers or tree.post_tick_handlers:
+            tree.tick()
+        else:  # nothing watches the tick: skip BehaviourTree's per-node visitor pass
+            root.tick_once()
+            tree.count += 1
+        self.ticks += 1
+        self.status = root.status
+        self.recorder.tick(self.ticks, now, self.robot, self.has_odometer)
+        if self.status != Status.RUNNING:
+            raise _Ended(self.status, _reason(root, self.status))
+
+    def _shutdown(self) -> None:
+        """Motors stopped, the tree stopped, modules told and closed, the trace ended."""
+        robot, driver, root = self.robot, self.robot.driver, self.root
+        _safe(driver.stop_all)
+        _safe(lambda: root.stop(Status.INVALID) if root.status == Status.RUNNING else None)
+        _safe(lambda: driver.command(_ZERO))
+        _safe(driver.stop_all)
+        now = self.clock.now()
+        _safe(lambda: self.recorder.final_sample(now, robot))
+        self.recorder.driver_events(now, _safe(driver.drain_events))
+        self.stats = _safe(driver.stats) or {}
+        self.est = _safe(lambda: robot.pose) if robot.has("odometer") else None
+        self.truth = _safe(robot.true_pose)
+        for m in robot.modules.values():
+            _safe(lambda m=m: m.finish(self.status.name, self.reason))
+        self.recorder.end(now, self.status.name, self.reason, self.ticks, self.stats)
+        self.end_time = now
+
+    def _close(self) -> None:
+        _safe(self.tree.shutdown)
+        for m in self.robot.modules.values():
+            _safe(m.close)
+
+    def _fail(self, reason: str, error: bool = False) -> None:
+        self.status, self.reason = Status.FAILURE, reason
+        if error:
+            self.errors.append(reason)
+
+    def run(self) -> RunResult:
+        self._build()
         old_handlers = _install_signal_handlers()
-        driver = robot.driver
-        applied: dict = {}
-        started = False  # the driver came up; a failure before is a setup problem (bad input)
         try:
-            trace.write({"type": "start", "version": TRACE_VERSION, "mission": self.mission.name, "robot": cfg.name,
-                         "seed": self.seed, "period_s": period, "tick_every": tick_every,
-                         "simulated": bool(clock.simulated),
-                         "nodes": [[n.name, type(n).__name__, n.parent.name if n.parent else None]
-                                   for n in root.iterate()]})
-            driver.start()
-            started = True
-            initial = prepare_blackboard(self.mission, robot, self.initial)
-            if self.instructions is not None and robot.has("link"):
-                robot.module("link").deliver(self.instructions)
-            trace.write({"type": "event", "t": 0.0, "kind": "blackboard", "values": initial})
-            tree.setup(robot=robot)
-            has_odometer = robot.has("odometer")
+            self._start()
             while True:
-                frame = driver.read()
-                robot.frame = frame
-                now = clock.now()
-                for update, n in service_calls:
-                    if n == 1 or cycle % n == 0:
-                        update(frame, now)
-                if self.stop_reason is None and robot.estop_reason is not None:
-                    self.stop_reason = f"emergency stop: {robot.estop_reason}"
-                if self.stop_reason is not None:
-                    status, reason = Status.FAILURE, self.stop_reason
-                    break
-                if robot.paused:
-                    if applied != _ZERO:
-                        driver.command(_ZERO)
-                        applied = dict(_ZERO)
-                elif cycle % tick_every == 0:
-                    if tree.visitors or tree.pre_tick_handlers or tree.post_tick_handlers:
-                        tree.tick()
-                    else:  # nothing watches the tick: skip BehaviourTree's per-node visitor pass
-                        root.tick_once()
-                        tree.count += 1
-                    ticks += 1
-                    status = root.status
-                    changes = tracker.node_changes()
-                    bb = tracker.bb_changes()
-                    est = robot.pose if has_odometer else None
-                    truth = driver.true_pose()
-                    # the trace's poses are also the picture's path: one sample per tick
-                    e = tr = None
-                    if est is not None:
-                        e = (est.x_cm, est.y_cm, est.theta_deg)
-                        history["est"].append([now, *e])
-                    if truth is not None:
-                        tr = (truth.x_cm, truth.y_cm, truth.theta_deg)
-                        history["true"].append([now, *tr])
-                    for ev in driver.drain_events():
-                        trace.write({"type": "event", "t": now, **ev})
-                    trace.write_tick(ticks, now, changes, bb, e, tr)
-                    if status != Status.RUNNING:
-                        reason = _reason(root, status)
-                        break
-                if not robot.paused:
-                    # only what changed: a motor not named keeps its last command
-                    changed = {m: v for m, v in robot.commands.items() if applied.get(m) != v}
-                    if changed:
-                        driver.command(changed)
-                        applied.update(changed)
-                driver.advance(period)
-                clock.advance(period)
-                cycle += 1
-                if now >= self.max_time_s:
-                    status, reason = Status.FAILURE, f"time limit of {self.max_time_s:g} s reached"
-                    break
+                self._cycle()
+        except _Ended as end:
+            self.status, self.reason = end.status, end.reason
         except _Stop as exc:
-            status, reason = Status.FAILURE, str(exc)
+            self._fail(str(exc))
         except KeyboardInterrupt:
-            status, reason = Status.FAILURE, "interrupted (Ctrl-C)"
+            self._fail("interrupted (Ctrl-C)")
         except IStallionError as exc:
-            status, reason = Status.FAILURE, str(exc)
-            errors.append(str(exc))
+            self._fail(str(exc), error=True)
         except Exception as exc:  # a behaviour raised: the mission fails, the robot stops
-            where = _origin(exc)
-            status, reason = Status.FAILURE, f"{type(exc).__name__} in {where}: {exc}"
-            errors.append(reason)
+            self._fail(f"{type(exc).__name__} in {_origin(exc)}: {exc}", error=True)
         finally:
-            _safe(driver.stop_all)
-            _safe(lambda: root.stop(Status.INVALID) if root.status == Status.RUNNING else None)
-            _safe(lambda: driver.command(_ZERO))
-            _safe(driver.stop_all)
-            now = clock.now()
-            _sample(history, now, robot if robot.has("odometer") else None, driver)
-            for ev in _safe(driver.drain_events) or []:
-                trace.write({"type": "event", "t": now, **ev})
-            stats = _safe(driver.stats) or {}
-            est = robot.pose if robot.has("odometer") else None
-            truth = driver.true_pose()
-            for m in robot.modules.values():
-                _safe(lambda m=m: m.finish(status.name, reason))
-            trace.write({"type": "end", "t": now, "status": status.name, "reason": reason,
-                         "ticks": ticks, "stats": stats})
-            trace.close()
-            _restore_signal_handlers(old_handlers)
-            _safe(tree.shutdown)
-            for m in robot.modules.values():
-                _safe(m.close)
-        history["stats"] = stats
-        return RunResult(status=status.name, reason=reason, sim_time_s=round(now, 6),
-                         wall_time_s=time.perf_counter() - wall0, ticks=ticks, cycles=cycle,
+            try:
+                self._shutdown()
+            finally:
+                _restore_signal_handlers(old_handlers)
+                self._close()
+        return self._result()
+
+    def _result(self) -> RunResult:
+        history = self.recorder.history
+        history["stats"] = self.stats
+        est, truth = self.est, self.truth
+        return RunResult(status=self.status.name, reason=self.reason, sim_time_s=round(self.end_time, 6),
+                         wall_time_s=time.perf_counter() - self.wall0, ticks=self.ticks, cycles=self.cycle,
                          pose_est=est.as_dict() if est else None,
-                         pose_true=truth.as_dict() if truth else None, stats=stats,
-                         localization=robot.localization, history=history, errors=errors,
-                         overruns=getattr(clock, "overruns", 0), started=started)
-
-
-def _sample(history, now, robot, driver) -> None:
-    truth = driver.true_pose()
-    if truth is not None:
-        history["true"].append([now, truth.x_cm, truth.y_cm, truth.theta_deg])
-    if robot is not None:
-        p = robot.pose
-        history["est"].append([now, p.x_cm, p.y_cm, p.theta_deg])
+                         pose_true=truth.as_dict() if truth else None, stats=self.stats,
+                         localization=self.robot.localization, history=history, errors=self.errors,
+                         overruns=self.clock.overruns if isinstance(self.clock, WallClock) else 0,
+                         started=self.started)
 
 
 def _reason(root, status) -> str:

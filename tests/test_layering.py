@@ -1,4 +1,5 @@
-"""The engine never imports the plugins; plugins use only its public API."""
+"""The engine never imports the plugins; plugins use only its public API; the
+engine's own modules form layers (no import cycles)."""
 import os
 import shutil
 import subprocess
@@ -17,3 +18,4 @@ def test_import_contracts_are_kept():
     assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-2000:]
     assert "The engine never imports the plugins KEPT" in out.stdout
     assert "Plugins reach the engine only through its public API KEPT" in out.stdout
+    assert "The engine's own layers: each module imports only those below it (no cycles) KEPT" in out.stdout
