@@ -2,9 +2,9 @@
 
 
 def register(registry) -> None:
-    from .corrector import OdometryCorrector
-    from .umbmark import UmbmarkReturn, UmbmarkStart
+    from .behaviours import UmbmarkReturn, UmbmarkStart
+    from .odometry_corrector import TwoSensorCorrector
 
-    registry.add_module(OdometryCorrector)
+    registry.add_module(TwoSensorCorrector)
     registry.add_behaviour(UmbmarkStart)
     registry.add_behaviour(UmbmarkReturn)

@@ -20,10 +20,11 @@ i.e. to the right of the axis).
 """
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass
 
-from executive.geometry import wrap360
+from executive import wrap360
 
 _SENSORS = ("left", "right")
 _AXES = ("x", "y")
@@ -119,3 +120,44 @@ def line_fix(theta_est_deg: float, s_cm: float, first: str, line_coord_cm: float
     axis = line_axis_for_heading(nominal)
     coord = coordinate_across_line(line_coord_cm, axis, theta, behind_cm, separation_cm, second)
     return LineFix(theta, coord, axis)
+
+
+# -- the odometer record and the robot's geometry ------------------------------------
+
+@dataclass(frozen=True)
+class OdoState:
+    t: float
+    x: float
+    y: float
+    h: float        # unwrapped heading
+    travel: float   # signed centre travel (forward positive)
+
+
+def interpolate_state(states: list[OdoState], times: list[float], t: float) -> OdoState | None:
+    """The recorded state at time t (linear between cycles); None outside the record."""
+    if not states or t < times[0] or t > times[-1]:
+        return None
+    i = bisect.bisect_left(times, t)
+    if times[i] == t:
+        return states[i]
+    a, b = states[i - 1], states[i]
+    u = (t - a.t) / (b.t - a.t)
+    return OdoState(t, a.x + u * (b.x - a.x), a.y + u * (b.y - a.y), a.h + u * (b.h - a.h),
+                    a.travel + u * (b.travel - a.travel))
+
+
+def turn_about(px: float, py: float, cx: float, cy: float, dtheta_deg: float) -> tuple[float, float]:
+    """Point (px, py) turned by dtheta (clockwise positive, as headings) about (cx, cy)."""
+    a = math.radians(dtheta_deg)
+    dx, dy = px - cx, py - cy
+    # a heading turned clockwise by a: (sin t, cos t) -> (sin(t+a), cos(t+a))
+    return cx + dx * math.cos(a) + dy * math.sin(a), cy - dx * math.sin(a) + dy * math.cos(a)
+
+
+def sensor_position(x: float, y: float, heading_deg: float, behind_cm: float, separation_cm: float,
+                    side: str) -> tuple[float, float]:
+    """Where a colour sensor is for a centre pose (behind the axle, ±separation/2 across)."""
+    t = math.radians(heading_deg)
+    lateral = 0.5 * separation_cm * (1.0 if side == "right" else -1.0)
+    return (x - behind_cm * math.sin(t) + lateral * math.cos(t),
+            y - behind_cm * math.cos(t) - lateral * math.sin(t))

@@ -2,7 +2,8 @@
 
 
 def register(registry) -> None:
-    from .modules import ColourMeanFilter, UltrasonicMedianFilter
+    from .colour_filter import ColourMeanFilter
+    from .ultrasonic_filter import UltrasonicMedianFilter
 
     registry.add_module(UltrasonicMedianFilter)
     registry.add_module(ColourMeanFilter)

@@ -18,25 +18,9 @@ taken out).
 from __future__ import annotations
 
 from collections import deque
-from dataclasses import dataclass
 from typing import Optional
 
-
-@dataclass(frozen=True)
-class LineCrossing:
-    """One complete pass over a line: entry and exit at the mid level."""
-
-    t_enter: float
-    t_exit: float
-    darkest: float          # lowest value seen on the line
-
-    @property
-    def t_centre(self) -> float:
-        return 0.5 * (self.t_enter + self.t_exit)
-
-    @property
-    def duration(self) -> float:
-        return self.t_exit - self.t_enter
+from executive import LineCrossing
 
 
 def _interpolate(t0: float, v0: float, t1: float, v1: float, level: float) -> float:

@@ -3,10 +3,10 @@
 
 def register(registry) -> None:
     from .behaviours import Localize, LocalizeLight, LocalizeUltrasonic, SetPose
-    from .light import LightLocalizer
-    from .ultrasonic import UltrasonicLocalizer
+    from .light_localizer import CrossingLocalizer
+    from .ultrasonic_localizer import WallEdgeLocalizer
 
-    registry.add_module(UltrasonicLocalizer)
-    registry.add_module(LightLocalizer)
+    registry.add_module(WallEdgeLocalizer)
+    registry.add_module(CrossingLocalizer)
     for cls in (LocalizeUltrasonic, LocalizeLight, Localize, SetPose):
         registry.add_behaviour(cls)

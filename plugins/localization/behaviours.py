@@ -1,18 +1,18 @@
 """Localization behaviours: localize_ultrasonic, localize_light, localize, set_pose.
 
-Each localization behaviour steps a routine (a generator, see moves.py) of
-the localizer modules once per tick. A routine that cannot finish raises
-LocalizationError; the behaviour then fails with that reason as its
+Each localization behaviour steps a routine of the localizer modules (a
+generator, see executive.roles) once per tick. A routine that cannot finish
+raises LocalizationError; the behaviour then fails with that reason as its
 feedback message and a `localization_failed` event, and stops the wheels.
 The wheels also stop when the behaviour is preempted. The odometry
 corrector (if the robot has one) is paused while a routine turns the robot.
 """
 from __future__ import annotations
 
-from executive import TILE_CM, Behaviour, Pose, Port, Status, corner_transform
-from executive.geometry import wrap360
+from typing import Optional
 
-from .moves import LocalizationError
+from executive import (TILE_CM, Behaviour, LocalizationError, OdometryCorrector, Pose, Port, Routine, Status,
+                       corner_transform, wrap360)
 
 EDGE = Port("edge", "str", "falling", "", "falling: the sweeps start facing open field and stop when the "
             "wall appears; rising: they start facing the wall and stop when it disappears",
@@ -38,20 +38,24 @@ def corner_start_guess(corner: int, field_size) -> Pose:
 class _RoutineBehaviour(Behaviour):
     """Steps self.routine() once per tick; fails cleanly on LocalizationError or time-out."""
 
-    def routine(self):  # pragma: no cover - every subclass overrides
-        raise NotImplementedError
-        yield
+    _gen: Optional[Routine] = None
 
-    def time_limit_s(self) -> float:
+    def routine(self) -> Routine:  # pragma: no cover - every subclass overrides
         raise NotImplementedError
+
+    def time_limit_s(self) -> float:  # pragma: no cover - every subclass overrides
+        raise NotImplementedError
+
+    def _corrector(self) -> Optional[OdometryCorrector]:
+        return self.robot.module("odometry_corrector") if self.robot.has("odometry_corrector") else None
 
     def initialise(self) -> None:
         self.feedback_message = ""
         self._gen = self.routine()
         self._limit = self.time_limit_s()
         self._deadline = self.clock.now() + self._limit
-        corrector = self.robot.modules.get("odometry_corrector")
-        if corrector is not None and hasattr(corrector, "pause"):
+        corrector = self._corrector()
+        if corrector is not None:
             corrector.pause(self.name)
 
     def update(self) -> Status:
@@ -77,12 +81,12 @@ class _RoutineBehaviour(Behaviour):
     def terminate(self, new_status: Status) -> None:
         if self.robot is None:
             return
-        gen, self._gen = getattr(self, "_gen", None), None
+        gen, self._gen = self._gen, None
         if gen is not None:
             gen.close()   # runs the routine's clean-up (recorders off)
         self.robot.drive(0.0, 0.0)
-        corrector = self.robot.modules.get("odometry_corrector")
-        if corrector is not None and hasattr(corrector, "resume"):
+        corrector = self._corrector()
+        if corrector is not None:
             corrector.resume(self.name)
 
 
@@ -96,9 +100,9 @@ class LocalizeUltrasonic(_RoutineBehaviour):
     REQUIRES = ("odometer", "ultrasonic_filter", "ultrasonic_localizer")
 
     def time_limit_s(self) -> float:
-        return self.robot.module("ultrasonic_localizer").settings["timeout_s"]
+        return self.robot.module("ultrasonic_localizer").timeout_s
 
-    def routine(self):
+    def routine(self) -> Routine:
         us = self.robot.module("ultrasonic_localizer")
         corner, size = self.param("corner"), self.param("field_size")
         if self.param("position"):
@@ -129,9 +133,9 @@ class LocalizeLight(_RoutineBehaviour):
     REQUIRES = ("odometer", "colour_filter", "light_localizer")
 
     def time_limit_s(self) -> float:
-        return self.robot.module("light_localizer").settings["timeout_s"]
+        return self.robot.module("light_localizer").timeout_s
 
-    def routine(self):
+    def routine(self) -> Routine:
         light = self.robot.module("light_localizer")
         crossing = self.param("crossing")
         if crossing is None:
@@ -154,10 +158,10 @@ class Localize(_RoutineBehaviour):
     REQUIRES = ("odometer", "ultrasonic_filter", "colour_filter", "ultrasonic_localizer", "light_localizer")
 
     def time_limit_s(self) -> float:
-        return (self.robot.module("ultrasonic_localizer").settings["timeout_s"]
-                + self.robot.module("light_localizer").settings["timeout_s"])
+        return (self.robot.module("ultrasonic_localizer").timeout_s
+                + self.robot.module("light_localizer").timeout_s)
 
-    def routine(self):
+    def routine(self) -> Routine:
         us = self.robot.module("ultrasonic_localizer")
         light = self.robot.module("light_localizer")
         corner, size = self.param("corner"), self.param("field_size")

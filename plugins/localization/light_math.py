@@ -27,13 +27,18 @@ be within 45 deg of the truth to tell the x = 0 pair from the y = 0 pair
 the sensor circle (x^2 + y^2 < d^2) the crossings alternate x, y, x, y
 around the circle; outside it (still with d > |x|, |y|) they do not, which
 is why the pairing is chosen by fit rather than by order.
+
+fix_from_crossings combines both sensors' crossings of one turn into a
+CrossingFix: the headings are rescaled by the odometer's rotation scale
+(rotation_scale, from lines seen again one revolution later), and every
+four consecutive crossings of a sensor give a light_fix.
 """
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
-from executive.geometry import wrap180, wrap360
+from executive import LocalizationError, bearing_deg, wrap180, wrap360
 
 
 @dataclass(frozen=True)
@@ -125,3 +130,96 @@ def light_fix(crossing_headings_deg, sensor_distance_cm: float,
     x = -d * math.cos(math.radians(0.5 * x_pair.small_arc_deg)) * x_side
     y = -d * math.cos(math.radians(0.5 * y_pair.small_arc_deg)) * y_side
     return LightFix(x, y, dtheta, abs(mismatch))
+
+
+# -- both sensors, one turn: the crossing fix -------------------------------------
+
+REPEAT_TOLERANCE_DEG = 25.0   # a line seen again "one revolution later" within this
+
+
+def sensor_placement(behind_cm: float, separation_cm: float) -> dict[str, tuple[float, float]]:
+    """Each colour sensor's (distance from the rotation centre, bearing on the robot).
+
+    Bearing as in light_fix: 0 ahead, clockwise positive; the left sensor is
+    behind and to the left, so its bearing is between 180 and 270.
+    """
+    half = 0.5 * separation_cm
+    return {"left": (math.hypot(behind_cm, half), bearing_deg(-half, -behind_cm)),
+            "right": (math.hypot(behind_cm, half), bearing_deg(half, -behind_cm))}
+
+
+def rotation_scale(headings_by_side: dict[str, list[float]], tolerance_deg: float = REPEAT_TOLERANCE_DEG) -> float:
+    """Odometer degrees per true degree, from lines seen again one revolution later.
+
+    With four crossings per revolution, crossing i and i+4 of one sensor are
+    the same line. Returns the mean of (h[i+4] - h[i]) / 360 over every such
+    pair within tolerance of 360, or 1.0 when there is none.
+    """
+    ratios = []
+    for hs in headings_by_side.values():
+        for i in range(len(hs) - 4):
+            span = hs[i + 4] - hs[i]
+            if abs(abs(span) - 360.0) <= tolerance_deg:
+                ratios.append(abs(span) / 360.0)
+    return sum(ratios) / len(ratios) if ratios else 1.0
+
+
+@dataclass(frozen=True)
+class CrossingFix:
+    """Where the rotation centre is relative to the crossing, and the heading.
+
+    x_cm, y_cm: centre minus crossing (the frame of the odometer); the true
+    heading at odometer heading h (unwrapped, as recorded) is
+    h_ref + (h - h_ref) / scale + dtheta_deg.
+    """
+    x_cm: float
+    y_cm: float
+    dtheta_deg: float
+    scale: float
+    h_ref: float
+    per_side: dict = field(default_factory=dict)
+    counts: dict = field(default_factory=dict)
+
+    def true_heading(self, odometer_unwrapped_deg: float) -> float:
+        return wrap360(self.h_ref + (odometer_unwrapped_deg - self.h_ref) / self.scale + self.dtheta_deg)
+
+
+def fix_from_crossings(headings_by_side: dict[str, list[float]], placement: dict[str, tuple[float, float]],
+                       h_ref: float, max_pair_mismatch_deg: float = 20.0) -> CrossingFix:
+    """Combine the crossings of both sensors into one CrossingFix.
+
+    headings_by_side: each sensor's crossing headings (unwrapped odometer, in
+    time order). Every run of four consecutive crossings spanning less than a
+    revolution gives a light_fix; a sensor's fixes are averaged, then the
+    sensors'. Raises LocalizationError when no sensor gives a fix.
+    """
+    scale = rotation_scale(headings_by_side)
+    per_side, problems = {}, []
+    counts = {side: len(hs) for side, hs in headings_by_side.items()}
+    for side, hs in headings_by_side.items():
+        if len(hs) < 4:
+            problems.append(f"{side} sensor saw {len(hs)} line crossing{'s' if len(hs) != 1 else ''}")
+            continue
+        d, bearing = placement[side]
+        rescaled = [h_ref + (h - h_ref) / scale for h in hs]
+        fixes = []
+        for i in range(len(rescaled) - 3):
+            window = rescaled[i:i + 4]
+            if abs(window[-1] - window[0]) >= 360.0:
+                continue
+            try:
+                fixes.append(light_fix(window, d, bearing, max_pair_mismatch_deg))
+            except ValueError as exc:
+                problems.append(f"{side} sensor: {exc}")
+        if fixes:
+            ref = fixes[0].dtheta_deg
+            per_side[side] = (sum(f.x_cm for f in fixes) / len(fixes), sum(f.y_cm for f in fixes) / len(fixes),
+                              ref + sum(wrap180(f.dtheta_deg - ref) for f in fixes) / len(fixes))
+    if not per_side:
+        raise LocalizationError("light localization needs four gridline crossings per sensor: "
+                                + "; ".join(problems))
+    xs, ys, ts = zip(*per_side.values())
+    ref = ts[0]
+    dtheta = ref + sum(wrap180(t - ref) for t in ts) / len(ts)
+    return CrossingFix(sum(xs) / len(xs), sum(ys) / len(ys), dtheta, scale, h_ref,
+                       {k: tuple(round(v, 3) for v in val) for k, val in per_side.items()}, counts)

@@ -10,16 +10,9 @@ frame it is in (the routines work in the corner-local frame).
 from __future__ import annotations
 
 import math
-from typing import Callable, Generator, Optional
+from typing import Callable, Optional
 
-from executive import IStallionError
-from executive.geometry import bearing_deg, wrap180
-
-Routine = Generator[None, None, object]
-
-
-class LocalizationError(IStallionError):
-    """A localization step could not be done; the message says why, for the operator."""
+from executive import LocalizationError, Routine, bearing_deg, wrap180
 
 
 def body_rate_to_wheel_dps(rate_dps: float, wheelbase_cm: float, wheel_diameter_cm: float) -> float:

@@ -9,7 +9,7 @@ from __future__ import annotations
 import bisect
 from typing import Optional
 
-from executive.geometry import wrap180
+from executive import wrap180
 
 
 class HeadingTrack:

@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import math
 
-from executive.geometry import wrap180, wrap360
+from executive import wrap180, wrap360
 
 EDGE_BISECTOR_DEG = {"falling": 45.0, "rising": 225.0}
 _DIRECTIONS = ("cw", "ccw")
@@ -105,3 +105,8 @@ def position_from_walls(dist_west_cm: float, dist_south_cm: float,
     x = coordinate_from_wall_reading(dist_west_cm, 270.0, "west", sensor_offset_cm)
     y = coordinate_from_wall_reading(dist_south_cm, 180.0, "south", sensor_offset_cm)
     return x, y
+
+
+def local_heading_to_field(heading_deg: float, corner: int) -> float:
+    """A corner-local heading in the field frame (each corner is the previous turned -90 deg)."""
+    return wrap360(heading_deg - 90.0 * corner)

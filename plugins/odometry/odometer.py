@@ -1,18 +1,16 @@
 """Odometer services: the pose estimate from the drive-wheel tachometers."""
 from __future__ import annotations
 
-from executive import Module, Pose, Port
+from executive import Odometer, Pose, Setting
 
 from .odometry_math import end_of_step_step, midpoint_step, tacho_to_cm
 
 
-class MidpointOdometer(Module):
-    ROLE = "odometer"
+class MidpointOdometer(Odometer):
     NAME = "midpoint"
     DESCRIPTION = "integrates wheel travel with the midpoint heading (SPEC §3)"
-    SERVICE = True
-    PORTS = (Port("start_pose", "list", [0.0, 0.0, 0.0], "cm, cm, deg",
-                  "pose before localization sets it"),)
+    SETTINGS = (Setting("start_pose", "list", [0.0, 0.0, 0.0], "cm, cm, deg",
+                        "pose before localization sets it"),)
     step = staticmethod(midpoint_step)
 
     def bind(self, robot) -> None:
@@ -20,13 +18,21 @@ class MidpointOdometer(Module):
         self.reset()
 
     def reset(self) -> None:
-        x, y, t = (float(v) for v in self.settings.get("start_pose", [0.0, 0.0, 0.0]))
-        self.pose = Pose(x, y, t)
+        x, y, t = (float(v) for v in self.settings["start_pose"])
+        self._pose = Pose(x, y, t)
         self._last = None
-        self.travel_cm = 0.0  # total centre travel, for behaviours that measure distance
+        self._travel_cm = 0.0
+
+    @property
+    def pose(self) -> Pose:
+        return self._pose
 
     def set_pose(self, pose: Pose) -> None:
-        self.pose = pose
+        self._pose = pose
+
+    @property
+    def travel_cm(self) -> float:
+        return self._travel_cm
 
     def update(self, frame, now: float) -> None:
         left, right = frame.tacho_deg.get("left"), frame.tacho_deg.get("right")
@@ -42,9 +48,10 @@ class MidpointOdometer(Module):
         g = self.robot.geometry
         dl = tacho_to_cm(dl_deg, g.wheel_diameter_cm)
         dr = tacho_to_cm(dr_deg, g.wheel_diameter_cm)
-        x, y, t = self.step(self.pose.x_cm, self.pose.y_cm, self.pose.theta_deg, dl, dr, g.wheelbase_cm)
-        self.pose = Pose(x, y, t)
-        self.travel_cm += (dl + dr) / 2.0
+        p = self._pose
+        x, y, t = self.step(p.x_cm, p.y_cm, p.theta_deg, dl, dr, g.wheelbase_cm)
+        self._pose = Pose(x, y, t)
+        self._travel_cm += (dl + dr) / 2.0
 
 
 class EndOfStepOdometer(MidpointOdometer):

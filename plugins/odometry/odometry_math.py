@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 
-from executive.geometry import advance, wrap360
+from executive import advance, wrap360
 
 
 def _travel_and_turn(d_left: float, d_right: float, wheelbase: float) -> tuple[float, float]:

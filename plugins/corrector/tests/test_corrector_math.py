@@ -3,7 +3,7 @@ import random
 
 import pytest
 
-from executive.geometry import TILE_CM, wrap180
+from executive import TILE_CM, wrap180
 from plugins.corrector.corrector_math import (LineFix, coordinate_across_line, heading_error_deg,
                                               line_axis_for_heading, line_fix, nearest_axis_heading,
                                               nearest_gridline)

@@ -4,7 +4,7 @@ import os
 import pytest
 
 from executive import Pose
-from executive.geometry import wrap180
+from executive import wrap180
 from executive.testkit import BehaviourHarness
 
 
@@ -65,3 +65,12 @@ def test_umbmark_return_without_a_start_fails(run_behaviour):
     result = run_behaviour("umbmark_return: {direction: ccw}")
     assert result.status == "FAILURE"
     assert "umbmark_start" in result.reason
+
+
+def test_umbmark_start_key_can_be_remapped(run_behaviour, tmp_path):
+    node = ("sequence: {children: [set_pose: {x: 5.5, y: 3.5, theta: 0}, umbmark_start: {start: run_1}, "
+            "drive: {distance_cm: 30}, umbmark_return: {direction: ccw, start: run_1}]}")
+    result = run_behaviour(node, field=field_file(tmp_path, (5.5, 3.5, 0.0)), max_ticks=500)
+    assert result.status == "SUCCESS", result.reason
+    ev = [e for e in result.events if e.get("kind") == "umbmark_return"][-1]
+    assert ev["direction"] == "ccw" and ev["error_cm"] < 1.0

@@ -4,10 +4,9 @@ from types import SimpleNamespace
 
 import pytest
 
-from executive import Geometry, Pose, SensorFrame
-from executive.geometry import wrap180
-from plugins.corrector.corrector import OdoState, OdometryCorrector, interpolate_state, sensor_position, turn_about
-from plugins.filters.line_detector import LineCrossing
+from executive import Geometry, LineCrossing, Pose, SensorFrame, wrap180
+from plugins.corrector.corrector_math import OdoState, interpolate_state, sensor_position, turn_about
+from plugins.corrector.odometry_corrector import TwoSensorCorrector
 
 T = 30.48
 
@@ -67,7 +66,7 @@ def drive_north(true_heading, est_start, speed=15.0, dt=0.02, seconds=3.0, **set
     events = []
     robot = SimpleNamespace(geometry=g, modules={}, event=lambda kind, **d: events.append((kind, d)))
     robot.module = lambda role: {"odometer": odo, "colour_filter": colour}[role]
-    c = OdometryCorrector(**settings)
+    c = TwoSensorCorrector(**settings)
     c.bind(robot)
     tx0, ty0 = 45.72, 15.24
     th = math.radians(true_heading)
@@ -124,3 +123,25 @@ def test_disabled_or_paused_corrector_does_nothing():
 def test_off_axis_heading_is_ignored():
     c, est, _, _ = drive_north(40.0, Pose(45.72, 15.24, 40.0), max_axis_error_deg=30.0)
     assert c.corrections == 0 and c.rejected.get("off axis", 0) >= 1
+
+
+def test_the_corrector_registers_under_its_role():
+    from executive import OdometryCorrector, Registry
+    from plugins.corrector import register
+
+    registry = Registry()
+    register(registry)   # the registry refuses a module that breaks its role's contract
+    assert issubclass(registry.module_class("odometry_corrector", "two_sensor"), OdometryCorrector)
+    assert {"umbmark_start", "umbmark_return"} <= set(registry.behaviours)
+
+
+def test_pausing_owners_and_enabled():
+    c = TwoSensorCorrector()
+    assert c.active
+    c.pause("a")
+    c.pause("b")
+    c.resume("a")
+    assert not c.active
+    c.resume("b")
+    assert c.active
+    assert not TwoSensorCorrector(enabled=False).active

@@ -1,7 +1,7 @@
 import pytest
 
 from executive import Pose
-from plugins.corrector.umbmark import centre_of_gravity, emax_syst, in_start_frame, return_error
+from plugins.corrector.umbmark_math import centre_of_gravity, emax_syst, in_start_frame, return_error
 
 
 def test_return_error_is_true_minus_estimate_when_starts_agree():

@@ -3,7 +3,10 @@ import os
 import pytest
 
 from executive import SensorFrame, SourceErrors, default_registry, load_robot_config
-from plugins.filters.modules import ColourMeanFilter, FilterConfigError, UltrasonicMedianFilter
+from plugins.filters.colour_filter import ColourMeanFilter, FilterConfigError
+from plugins.filters.filter_math import median
+from plugins.filters.ultrasonic_filter import UltrasonicMedianFilter
+from plugins.filters.windowed_signal import WindowedSignal
 
 
 def feed_us(f, readings, dt=0.02):
@@ -35,9 +38,16 @@ def test_ultrasonic_calibration_and_value_time():
     f = UltrasonicMedianFilter(mode="moving", size=3, offset_cm=-2.0, scale=1.1)
     feed_us(f, [10, 20, 30])
     assert f.distance_cm == pytest.approx(1.1 * 20 - 2.0)
-    # a window of three samples at 0, 0.02, 0.04 stands for the middle one
-    assert f.t_value == pytest.approx(0.02)
     assert f.window == 3
+
+
+def test_a_window_value_stands_for_the_centre_time_of_its_samples():
+    sig = WindowedSignal("moving", 3, median, 0.0, 1.0)
+    assert [sig.push(t, v) for t, v in ((0.0, 10), (0.02, 20), (0.04, 30))] == [False, False, True]
+    # a window of three samples at 0, 0.02, 0.04 stands for the middle one
+    assert sig.value == 20.0 and sig.t_value == pytest.approx(0.02) and sig.count == 1
+    sig.push(0.06, 40)
+    assert sig.t_value == pytest.approx(0.04)
 
 
 def test_missing_ultrasonic_reading_is_skipped():
@@ -92,3 +102,13 @@ def test_impossible_settings_are_rejected_at_load_with_file_and_line(tmp_path, r
     text = str(info.value)
     assert f"{path}:6:" in text
     assert setting.split(":")[0] in text
+
+
+def test_the_filters_register_under_their_roles():
+    from executive import ColourFilter, Registry, UltrasonicFilter
+    from plugins.filters import register
+
+    registry = Registry()
+    register(registry)   # the registry refuses a module that breaks its role's contract
+    assert issubclass(registry.module_class("ultrasonic_filter", "median"), UltrasonicFilter)
+    assert issubclass(registry.module_class("colour_filter", "mean"), ColourFilter)

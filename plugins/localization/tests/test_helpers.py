@@ -4,7 +4,7 @@ import pytest
 
 from executive import TILE_CM, Pose, default_registry, load_mission, load_robot_config
 from plugins.localization.behaviours import corner_start_guess, nearest_crossing, to_field
-from plugins.localization.ultrasonic import local_heading_to_field
+from plugins.localization.ultrasonic_math import local_heading_to_field
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
 
@@ -42,3 +42,15 @@ def test_the_missions_and_the_default_robot_load():
         assert mission.requires <= set(config.modules)
     loc = load_mission(os.path.join(REPO, "missions", "localize.yaml"), registry)
     assert loc.blackboard["start_corner"] == 0 and loc.blackboard["field_size"] == [12, 12]
+
+
+def test_the_localizers_register_under_their_roles_with_their_timeouts():
+    from executive import LightLocalizer, Registry, UltrasonicLocalizer
+    from plugins.localization import register
+
+    registry = Registry()
+    register(registry)   # the registry refuses a module that breaks its role's contract
+    us = registry.module_class("ultrasonic_localizer", "wall_edges")
+    light = registry.module_class("light_localizer", "crossing")
+    assert issubclass(us, UltrasonicLocalizer) and issubclass(light, LightLocalizer)
+    assert us(timeout_s=12.0).timeout_s == 12.0 and light().timeout_s == 60.0

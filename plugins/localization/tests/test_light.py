@@ -2,9 +2,8 @@ import math
 
 import pytest
 
-from executive.geometry import wrap180
-from plugins.localization.light import fix_from_crossings, rotation_scale, sensor_placement
-from plugins.localization.moves import LocalizationError
+from executive import LocalizationError, wrap180
+from plugins.localization.light_math import fix_from_crossings, rotation_scale, sensor_placement
 
 PLACEMENT = sensor_placement(5.0, 12.0)
 

@@ -3,7 +3,7 @@ import random
 
 import pytest
 
-from executive.geometry import wrap180
+from executive import wrap180
 from plugins.localization.light_math import LightFix, light_fix
 
 

@@ -96,7 +96,7 @@ def test_preempted_localization_stops_the_wheels(run_behaviour):
                            field=FIELDS[0], max_ticks=1500)
     assert result.status == "SUCCESS"
     assert still_after(result, 3.1)
-    assert result.robot.module("odometry_corrector").paused_by == set()
+    assert result.robot.module("odometry_corrector").active   # the localization resumed it
 
 
 def test_set_pose_in_tiles_and_degrees(run_behaviour):

@@ -3,7 +3,7 @@ import random
 
 import pytest
 
-from executive.geometry import wrap180, wrap360
+from executive import wrap180, wrap360
 from plugins.localization.ultrasonic_math import (coordinate_from_wall_reading, heading_correction,
                                                   position_from_walls, swept_arc_midpoint)
 

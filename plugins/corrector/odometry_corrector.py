@@ -24,51 +24,10 @@ import bisect
 import math
 from dataclasses import dataclass
 
-from executive import TILE_CM, Module, Pose, Port
-from executive.geometry import wrap180, wrap360
+from executive import TILE_CM, OdometryCorrector, Pose, Setting, wrap180, wrap360
 
-from .corrector_math import line_axis_for_heading, line_fix, nearest_axis_heading, nearest_gridline
-
-SIDES = ("left", "right")
-
-
-@dataclass(frozen=True)
-class OdoState:
-    t: float
-    x: float
-    y: float
-    h: float        # unwrapped heading
-    travel: float   # signed centre travel (forward positive)
-
-
-def interpolate_state(states: list[OdoState], times: list[float], t: float) -> OdoState | None:
-    """The recorded state at time t (linear between cycles); None outside the record."""
-    if not states or t < times[0] or t > times[-1]:
-        return None
-    i = bisect.bisect_left(times, t)
-    if times[i] == t:
-        return states[i]
-    a, b = states[i - 1], states[i]
-    u = (t - a.t) / (b.t - a.t)
-    return OdoState(t, a.x + u * (b.x - a.x), a.y + u * (b.y - a.y), a.h + u * (b.h - a.h),
-                    a.travel + u * (b.travel - a.travel))
-
-
-def turn_about(px: float, py: float, cx: float, cy: float, dtheta_deg: float) -> tuple[float, float]:
-    """Point (px, py) turned by dtheta (clockwise positive, as headings) about (cx, cy)."""
-    a = math.radians(dtheta_deg)
-    dx, dy = px - cx, py - cy
-    # a heading turned clockwise by a: (sin t, cos t) -> (sin(t+a), cos(t+a))
-    return cx + dx * math.cos(a) + dy * math.sin(a), cy - dx * math.sin(a) + dy * math.cos(a)
-
-
-def sensor_position(x: float, y: float, heading_deg: float, behind_cm: float, separation_cm: float,
-                    side: str) -> tuple[float, float]:
-    """Where a colour sensor is for a centre pose (behind the axle, ±separation/2 across)."""
-    t = math.radians(heading_deg)
-    lateral = 0.5 * separation_cm * (1.0 if side == "right" else -1.0)
-    return (x - behind_cm * math.sin(t) + lateral * math.cos(t),
-            y - behind_cm * math.cos(t) - lateral * math.sin(t))
+from .corrector_math import (OdoState, interpolate_state, line_axis_for_heading, line_fix, nearest_axis_heading,
+                             nearest_gridline, sensor_position, turn_about)
 
 
 @dataclass(frozen=True)
@@ -78,35 +37,29 @@ class _Hit:
     axis_heading: float
 
 
-class OdometryCorrector(Module):
-    ROLE = "odometry_corrector"
+class TwoSensorCorrector(OdometryCorrector):
     NAME = "two_sensor"
     DESCRIPTION = ("corrects heading (atan(s/c)) and the coordinate across a gridline when both colour "
                    "sensors cross it while driving along a field axis")
-    SERVICE = True
-    PORTS = (
-        Port("enabled", "bool", True, "", "false: never correct (the odometer runs alone)", allow_ref=False),
-        Port("max_axis_error_deg", "float", 30.0, "deg", "ignore crossings when the heading is further "
-             "than this from a field axis", min=1.0, max=44.0, allow_ref=False),
-        Port("max_turn_deg", "float", 2.0, "deg", "ignore a pair when the heading changed more than this "
-             "between the two sensors' crossings (turning)", min=0.1, max=30.0, allow_ref=False),
-        Port("max_pass_cm", "float", 1.4, "cm", "ignore a pass over a line longer than this, measured "
-             "across the line (a 1 cm line passes in about 1 cm; longer: along a line, or another line "
-             "darkened the sensor too)", min=0.5, max=30.0, allow_ref=False),
-        Port("min_pass_cm", "float", 0.8, "cm", "ignore a pass during which the centre travelled less "
-             "(a sensor swept over the line by a turn)", min=0.0, max=10.0, allow_ref=False),
-        Port("crossing_clearance_cm", "float", 1.0, "cm", "ignore a pass this close to a gridline "
-             "crossing (the other line darkens the sensor too)", min=0.0, max=15.0, allow_ref=False),
-        Port("max_line_offset_cm", "float", 8.0, "cm", "a crossing counts only if the odometer puts the "
-             "sensor this close to a gridline", min=0.5, max=15.0, allow_ref=False),
-        Port("heading_gain", "float", 1.0, "", "fraction of each heading fix applied", min=0.0, max=1.0,
-             allow_ref=False),
-        Port("position_gain", "float", 1.0, "", "fraction of each coordinate fix applied", min=0.0, max=1.0,
-             allow_ref=False),
-        Port("field_size", "list", [12, 12], "tiles", "field size [nx, ny] (gridlines k·T, k = 1..N-1)",
-             allow_ref=False),
-        Port("history_s", "float", 3.0, "s", "how long the odometer record is kept", min=0.5, max=60.0,
-             allow_ref=False),
+    SETTINGS = (
+        Setting("enabled", "bool", True, "", "false: never correct (the odometer runs alone)"),
+        Setting("max_axis_error_deg", "float", 30.0, "deg", "ignore crossings when the heading is further "
+                "than this from a field axis", min=1.0, max=44.0),
+        Setting("max_turn_deg", "float", 2.0, "deg", "ignore a pair when the heading changed more than this "
+                "between the two sensors' crossings (turning)", min=0.1, max=30.0),
+        Setting("max_pass_cm", "float", 1.4, "cm", "ignore a pass over a line longer than this, measured "
+                "across the line (a 1 cm line passes in about 1 cm; longer: along a line, or another line "
+                "darkened the sensor too)", min=0.5, max=30.0),
+        Setting("min_pass_cm", "float", 0.8, "cm", "ignore a pass during which the centre travelled less "
+                "(a sensor swept over the line by a turn)", min=0.0, max=10.0),
+        Setting("crossing_clearance_cm", "float", 1.0, "cm", "ignore a pass this close to a gridline "
+                "crossing (the other line darkens the sensor too)", min=0.0, max=15.0),
+        Setting("max_line_offset_cm", "float", 8.0, "cm", "a crossing counts only if the odometer puts the "
+                "sensor this close to a gridline", min=0.5, max=15.0),
+        Setting("heading_gain", "float", 1.0, "", "fraction of each heading fix applied", min=0.0, max=1.0),
+        Setting("position_gain", "float", 1.0, "", "fraction of each coordinate fix applied", min=0.0, max=1.0),
+        Setting("field_size", "list", [12, 12], "tiles", "field size [nx, ny] (gridlines k·T, k = 1..N-1)"),
+        Setting("history_s", "float", 3.0, "s", "how long the odometer record is kept", min=0.5, max=60.0),
     )
 
     def __init__(self, **settings):
@@ -114,7 +67,6 @@ class OdometryCorrector(Module):
         self.paused_by: set[str] = set()
         self.corrections = 0
         self.rejected: dict[str, int] = {}
-        self.last_fix: dict | None = None
         self._clear()
 
     def _clear(self) -> None:
@@ -127,7 +79,6 @@ class OdometryCorrector(Module):
         self.paused_by.clear()
         self.corrections = 0
         self.rejected = {}
-        self.last_fix = None
         self._clear()
 
     # -- pausing -----------------------------------------------------------------
@@ -154,7 +105,7 @@ class OdometryCorrector(Module):
             return
         odo = self.robot.module("odometer")
         pose = odo.pose
-        travel = float(getattr(odo, "travel_cm", 0.0))
+        travel = float(odo.travel_cm)
         if self._states:
             last = self._states[-1]
             h = last.h + wrap180(pose.theta_deg - last.h)
@@ -262,10 +213,8 @@ class OdometryCorrector(Module):
         odo.set_pose(Pose(x, y, wrap360(now.theta_deg + dtheta)))
         self._shift_record(at, dtheta, dcoord, k)
         self.corrections += 1
-        self.last_fix = {"axis": axis, "line_cm": round(line, 3), "dtheta_deg": round(dtheta, 3),
-                         "dcoord_cm": round(dcoord, 3), "s_cm": round(travel_between, 3),
-                         "first": first.side}
-        self.robot.event("odometry_correction", **self.last_fix)
+        self.robot.event("odometry_correction", axis=axis, line_cm=round(line, 3), dtheta_deg=round(dtheta, 3),
+                         dcoord_cm=round(dcoord, 3), s_cm=round(travel_between, 3), first=first.side)
 
     def _shift_record(self, at: OdoState, dtheta: float, dcoord: float, k: int) -> None:
         """Apply the same correction to the record, so it stays continuous with the pose."""

@@ -3,8 +3,8 @@ position from the distances to the two corner walls (SPEC §3).
 
 The module is a service: while a routine runs it records, every control
 cycle, the odometer heading and the filtered distance, so an edge is timed
-to the cycle. The routines are generators (see moves.py) a behaviour steps
-once per tick. The measurements are made in the corner-local frame of
+to the cycle. The routines are generators (executive.Routine) a behaviour
+steps once per tick. The measurements are made in the corner-local frame of
 ultrasonic_math.py (the corner's walls are x = 0 and y = 0); the odometer is
 set in the field frame through executive.corner_transform, so traces and
 pictures show the robot where it is all along.
@@ -14,19 +14,13 @@ from __future__ import annotations
 import statistics
 from dataclasses import dataclass
 
-from executive import Module, Pose, Port, corner_transform
-from executive.geometry import wrap360
+from executive import LocalizationError, Pose, Routine, Setting, UltrasonicLocalizer, corner_transform, wrap360
 
-from .moves import LocalizationError, Mover, Routine
+from .moves import Mover
 from .tracking import EdgeFinder, HeadingTrack, WallState
-from .ultrasonic_math import heading_correction, position_from_walls, swept_arc_midpoint
+from .ultrasonic_math import heading_correction, local_heading_to_field, position_from_walls, swept_arc_midpoint
 
 FACING = {"west": 270.0, "south": 180.0}   # corner-local headings that face the corner's walls
-
-
-def local_heading_to_field(heading_deg: float, corner: int) -> float:
-    """A corner-local heading in the field frame (each corner is the previous turned -90 deg)."""
-    return wrap360(heading_deg - 90.0 * corner)
 
 
 @dataclass(frozen=True)
@@ -37,40 +31,36 @@ class HeadingFix:
     edge: str
 
 
-class UltrasonicLocalizer(Module):
-    ROLE = "ultrasonic_localizer"
+class WallEdgeLocalizer(UltrasonicLocalizer):
     NAME = "wall_edges"
     DESCRIPTION = ("heading from the two edges of the corner walls (falling or rising edge), then the "
                    "distances to the two walls; uses the filtered ultrasonic distance")
     SERVICE = True
-    PORTS = (
-        Port("turn_rate_dps", "float", 60.0, "deg/s", "body turn rate while sweeping for the edges",
-             min=5.0, max=360.0, allow_ref=False),
-        Port("wall_threshold_cm", "float", 45.0, "cm", "a filtered distance below this is a wall",
-             min=3.0, max=255.0, allow_ref=False),
-        Port("wall_hysteresis_cm", "float", 3.0, "cm", "the wall is gone only above threshold + this",
-             min=0.0, max=100.0, allow_ref=False),
-        Port("min_arc_deg", "float", 30.0, "deg", "an edge counts only after the opposite state held "
-             "over this much turn: a start facing the wall (falling edge) first turns until open field "
-             "held this long, and a no-echo burst cannot pass for open field", min=0.0, max=90.0,
-             allow_ref=False),
-        Port("confirm_open_deg", "float", 40.0, "deg", "a wall-to-open edge (rising) counts only when open "
-             "field then holds over this much turn (shorter open runs are no-echo bursts); its heading "
-             "is where the open run began", min=0.0, max=90.0, allow_ref=False),
-        Port("min_open_arc_deg", "float", 70.0, "deg", "a measured open arc (between the two walls' "
-             "edges) below this is measured again", min=1.0, max=359.0, allow_ref=False),
-        Port("max_open_arc_deg", "float", 165.0, "deg", "and above this", min=1.0, max=359.0,
-             allow_ref=False),
-        Port("retries", "int", 2, "", "how many times an implausible arc is measured again", min=0, max=10,
-             allow_ref=False),
-        Port("max_sweep_deg", "float", 480.0, "deg", "a sweep that finds no edge within this much turn fails",
-             min=90.0, max=1080.0, allow_ref=False),
-        Port("distance_samples", "int", 15, "values", "filtered distances whose median is one wall distance "
-             "(no-echo values left out)", min=1, max=99, allow_ref=False),
-        Port("no_echo_cm", "float", 255.0, "cm", "the sensor's no-echo reading: a filtered value at or above "
-             "it is not a wall distance", min=1.0, max=1000.0, allow_ref=False),
-        Port("timeout_s", "float", 90.0, "s", "the routine fails after this long (executive clock)",
-             min=1.0, allow_ref=False),
+    SETTINGS = (
+        Setting("turn_rate_dps", "float", 60.0, "deg/s", "body turn rate while sweeping for the edges",
+                min=5.0, max=360.0),
+        Setting("wall_threshold_cm", "float", 45.0, "cm", "a filtered distance below this is a wall",
+                min=3.0, max=255.0),
+        Setting("wall_hysteresis_cm", "float", 3.0, "cm", "the wall is gone only above threshold + this",
+                min=0.0, max=100.0),
+        Setting("min_arc_deg", "float", 30.0, "deg", "an edge counts only after the opposite state held "
+                "over this much turn: a start facing the wall (falling edge) first turns until open field "
+                "held this long, and a no-echo burst cannot pass for open field", min=0.0, max=90.0),
+        Setting("confirm_open_deg", "float", 40.0, "deg", "a wall-to-open edge (rising) counts only when open "
+                "field then holds over this much turn (shorter open runs are no-echo bursts); its heading "
+                "is where the open run began", min=0.0, max=90.0),
+        Setting("min_open_arc_deg", "float", 70.0, "deg", "a measured open arc (between the two walls' "
+                "edges) below this is measured again", min=1.0, max=359.0),
+        Setting("max_open_arc_deg", "float", 165.0, "deg", "and above this", min=1.0, max=359.0),
+        Setting("retries", "int", 2, "", "how many times an implausible arc is measured again", min=0, max=10),
+        Setting("max_sweep_deg", "float", 480.0, "deg", "a sweep that finds no edge within this much turn fails",
+                min=90.0, max=1080.0),
+        Setting("distance_samples", "int", 15, "values", "filtered distances whose median is one wall distance "
+                "(no-echo values left out)", min=1, max=99),
+        Setting("no_echo_cm", "float", 255.0, "cm", "the sensor's no-echo reading: a filtered value at or above "
+                "it is not a wall distance", min=1.0, max=1000.0),
+        Setting("timeout_s", "float", 90.0, "s", "the routine fails after this long (executive clock)",
+                min=1.0),
     )
 
     def __init__(self, **settings):
@@ -78,6 +68,10 @@ class UltrasonicLocalizer(Module):
         self.track = HeadingTrack()
         self.distances: list = []      # filtered distance of each recorded cycle
         self.recording = False
+
+    @property
+    def timeout_s(self) -> float:
+        return self.settings["timeout_s"]
 
     # -- the service: record every cycle while a routine runs ----------------
     def update(self, frame, now: float) -> None:
@@ -142,19 +136,16 @@ class UltrasonicLocalizer(Module):
         return WallState(self.settings["wall_threshold_cm"], 0.0).push(
             statistics.median(known) if known else None)
 
-    def heading_routine(self, robot, edge: str = "falling", corner: int = 0) -> Routine:
-        """Find the heading; sets the odometer's field heading for the corner, returns a HeadingFix.
+    def _measure_edges(self, robot, edge: str) -> Routine:
+        """Sweep clockwise, then back, for the edges; returns (alpha, beta, arc swept between them).
 
         A measured open arc outside [min_open_arc_deg, max_open_arc_deg] (a
         long run of no-echo readings taken for open field, say) is measured
         again, up to `retries` times.
         """
-        if edge not in ("falling", "rising"):
-            raise LocalizationError(f"edge must be 'falling' or 'rising', got {edge!r}")
         s = self.settings
         rate = s["turn_rate_dps"]
         thr = s["wall_threshold_cm"]
-        yield from self._wait_for_filter(robot)
         # falling: the sweeps start facing open field; rising: facing the wall
         start_wall = edge == "rising"
         never_wall = (f"no wall nearer than {thr:g} cm seen in a full turn: is the robot in a corner? "
@@ -178,13 +169,19 @@ class UltrasonicLocalizer(Module):
             arc = wrap360(alpha - beta)   # swept counter-clockwise from alpha to beta
             open_arc = arc if edge == "falling" else 360.0 - arc
             if lo <= open_arc <= hi:
-                break
+                return alpha, beta, arc
             robot.event("localize_ultrasonic", step="retry", edge=edge, attempt=attempt + 1,
                         open_arc_deg=round(open_arc, 2))
-        else:
-            raise LocalizationError(f"the open arc between the walls measured {open_arc:.0f}° "
-                                    f"(expected {lo:g}–{hi:g}°) in {s['retries'] + 1} tries: "
-                                    f"the walls are not a corner, or the echo is missing too often")
+        raise LocalizationError(f"the open arc between the walls measured {open_arc:.0f}° "
+                                f"(expected {lo:g}–{hi:g}°) in {s['retries'] + 1} tries: "
+                                f"the walls are not a corner, or the echo is missing too often")
+
+    def heading_routine(self, robot, edge: str = "falling", corner: int = 0) -> Routine:
+        """Find the heading; sets the odometer's field heading for the corner, returns a HeadingFix."""
+        if edge not in ("falling", "rising"):
+            raise LocalizationError(f"edge must be 'falling' or 'rising', got {edge!r}")
+        yield from self._wait_for_filter(robot)
+        alpha, beta, arc = yield from self._measure_edges(robot, edge)
         try:
             dtheta = heading_correction(alpha, beta, edge, "cw")
         except ValueError as exc:
@@ -205,7 +202,7 @@ class UltrasonicLocalizer(Module):
         need = self.settings["distance_samples"]
         no_echo = self.settings["no_echo_cm"]
         # let the window fill with samples taken after the turn stopped
-        flush_until = f.count + getattr(f, "window", 1) + 1
+        flush_until = f.count + f.window + 1
         deadline = robot.clock.now() + 2.0
         while f.count < flush_until:
             if robot.clock.now() > deadline:
