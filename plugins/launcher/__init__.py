@@ -3,7 +3,7 @@
 
 def register(registry) -> None:
     from .behaviours import Fire
-    from .crossbow import Crossbow
+    from .ball_launcher import Crossbow
 
     registry.add_module(Crossbow)
     registry.add_behaviour(Fire)

@@ -1,6 +1,6 @@
-"""Ball launcher (seed design: Ball Launcher), as pure functions and a small class.
+"""Ball launcher (seed design: Ball Launcher), as pure functions: the shot's steps and the aim.
 
-Motors (executive.driver): m2 cocks the crossbow, m1 loads and fires.
+Motors (executive.Driver): m2 cocks the crossbow, m1 loads and fires.
 Signs are those of the motor shaft as the driver sees them: for m1
 positive is clockwise (fires) and negative counter-clockwise (loads); for
 m2 positive winds the elastic (cocks) and negative unwinds it.
@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from typing import NamedTuple, Optional
 
-from executive.geometry import advance, bearing_deg
+from executive import bearing_deg
 
 
 class Step(NamedTuple):
@@ -50,44 +50,16 @@ def fire_sequence(cock_deg: float, load_deg: float, fire_deg: float,
     ]
 
 
-class MagazineEmpty(RuntimeError):
-    """take() on an empty magazine."""
-
-
-class Magazine:
-    """The balls the robot carries. take() removes one and raises when none is left."""
-
-    def __init__(self, count: int):
-        if int(count) != count or count < 0:
-            raise ValueError(f"ball count must be a whole number >= 0, got {count}")
-        self._count = int(count)
-
-    @property
-    def count(self) -> int:
-        return self._count
-
-    @property
-    def empty(self) -> bool:
-        return self._count == 0
-
-    def take(self) -> int:
-        """Remove one ball; returns how many are left."""
-        if self._count == 0:
-            raise MagazineEmpty("the magazine is empty")
-        self._count -= 1
-        return self._count
+def with_return_to_rest(steps: list[Step], return_dps: float) -> list[Step]:
+    """The steps followed by the moves that bring each motor back to where it started."""
+    out = list(steps)
+    for motor in ("m2", "m1"):
+        net = sum(s.target_deg_delta for s in steps if s.motor == motor)
+        if abs(net) > 1e-9:
+            out.append(Step(motor, -net, return_dps))
+    return out
 
 
 def aim_heading(x: float, y: float, tx: float, ty: float) -> float:
     """Heading in [0, 360) the robot must face at (x, y) to shoot at (tx, ty)."""
     return bearing_deg(tx - x, ty - y)
-
-
-def landing_point(x: float, y: float, theta_deg: float, range_cm: float) -> tuple[float, float]:
-    """Where a ball shot from (x, y) at heading theta lands: range_cm along the heading."""
-    return advance(x, y, theta_deg, range_cm)
-
-
-def launch_position(tx: float, ty: float, theta_deg: float, range_cm: float) -> tuple[float, float]:
-    """Where to stand, facing theta, for a ball of the given range to land on (tx, ty)."""
-    return advance(tx, ty, theta_deg, -range_cm)

@@ -3,10 +3,10 @@ obstacle avoiders, and the go_to / follow_path / face / return_to_start behaviou
 
 
 def register(registry) -> None:
-    from .avoiders import AStarAvoider, SwapAxesAvoider, WallFollowAvoider
     from .behaviours import Face, FollowPath, GoTo, ReturnToStart
     from .navigator import HeadingHoldNavigator
-    from .pathfinders import AStarPathfinder, AxisPathfinder, SegmentedPathfinder
+    from .obstacle_avoider import AStarAvoider, SwapAxesAvoider, WallFollowAvoider
+    from .pathfinder import AStarPathfinder, AxisPathfinder, SegmentedPathfinder
     from .pilot import WatchfulPilot
 
     for module in (HeadingHoldNavigator, AxisPathfinder, SegmentedPathfinder, AStarPathfinder,

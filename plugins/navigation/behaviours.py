@@ -8,12 +8,12 @@ Motors stop whenever a behaviour ends, including when it is preempted.
 """
 from __future__ import annotations
 
-from executive import (TILE_CM, Behaviour, Pose, Port, PortError, Status, corner_transform,
+from executive import (TILE_CM, Behaviour, Pathfinder, Pose, Port, PortError, Status, corner_transform,
                        tiles_to_cm)
 
 from .common import FIELD_TILES_PORT, field_point, fmt_point, off_field, parse_field_tiles
 from .navigator_math import heading_to
-from .pathfinders import AStarPathfinder, AxisPathfinder, SegmentedPathfinder
+from .pathfinder import AStarPathfinder, AxisPathfinder, SegmentedPathfinder
 
 TRAVEL_REQUIRES = ("navigator", "pathfinder", "pilot", "obstacle_avoider")
 PATHS = ("pathfinder", "direct", "axis", "segmented", "astar")
@@ -93,14 +93,12 @@ class GoTo(_Travel):
     def target_cm(self) -> tuple[float, float]:
         return self.on_field("target", self.param("target"))
 
-    def planner(self):
+    def planner(self) -> Pathfinder:
         kind, order = self.param("path"), self.param("order")
-        configured = self.robot.module("pathfinder")
+        configured: Pathfinder = self.robot.module("pathfinder")
         tiles = {"field_tiles": list(configured.field_tiles)}
         if kind == "pathfinder":
-            if order and configured.order is not None and order != configured.order:
-                return type(configured)(**{**configured.settings, "order": order})
-            return configured
+            return configured.with_order(order) if order else configured
         if kind == "astar":
             return configured if isinstance(configured, AStarPathfinder) else AStarPathfinder(**tiles)
         cls = AxisPathfinder if kind == "axis" else SegmentedPathfinder

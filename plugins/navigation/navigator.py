@@ -3,7 +3,8 @@ drive to the point holding the heading (navigator_math.rotate_speeds /
 drive_speeds).
 
 The module is a factory of small controllers: `leg(start, target)` drives
-one straight leg, `turn(heading)` turns on the spot. Each controller keeps
+one straight leg (a StraightLeg, executive.Leg), `turn(heading)` turns on the
+spot (a SpotTurn, executive.Motion). Each controller keeps
 its own state, so a behaviour that is preempted simply drops it.
 Conventions (SPEC §2): cm, heading 0 = north, clockwise positive; wheel
 speeds in °/s of the wheel, forward positive.
@@ -12,15 +13,15 @@ from __future__ import annotations
 
 import math
 
-from executive import Module, Pose, Port
+from executive import Leg, Motion, Navigator, Pose, Setting
 
 from .navigator_math import NavigatorParams, drive_speeds, heading_to, rotate_speeds, turn_angle
-from .pathfinding import Point
+from .pathfinding_math import Point
 
 TURN, DRIVE, DONE = "turn", "drive", "done"
 
 
-class Leg:
+class StraightLeg(Leg):
     """One straight leg: turn towards the target, then drive with heading hold.
 
     step(pose) -> (left_dps, right_dps, done). The leg starts with an
@@ -67,7 +68,7 @@ class Leg:
         return left, right, done
 
 
-class Turn:
+class SpotTurn(Motion):
     """Turn on the spot to a heading: step(pose) -> (left_dps, right_dps, done)."""
 
     def __init__(self, heading_deg: float, params: NavigatorParams, turn_dps: float):
@@ -79,36 +80,36 @@ class Turn:
         return rotate_speeds(pose.theta_deg, self.heading, self.turn_dps, self.params)
 
 
-class HeadingHoldNavigator(Module):
-    ROLE = "navigator"
+class HeadingHoldNavigator(Navigator):
     NAME = "heading_hold"
     DESCRIPTION = ("turn on the spot by the minimal angle, then drive to the point steering at a "
                    "look-ahead point on the line (no atan bouncing)")
     _D = NavigatorParams()
-    PORTS = (
-        Port("cruise_dps", "float", 300.0, "deg/s", "wheel speed on a straight leg", min=10.0, max=1050.0),
-        Port("turn_dps", "float", 200.0, "deg/s", "top wheel speed of an on-the-spot turn",
-             min=10.0, max=1050.0),
-        Port("align_deg", "float", 5.0, "deg", "turn on the spot first when the heading is off the leg by "
-             "more than this", min=0.0, max=90.0),
-        Port("tolerance_cm", "float", 0.25, "cm", "a leg is done this close to its end",
-             min=0.01, max=10.0),
-        Port("lookahead_cm", "float", _D.lookahead_cm, "cm", "steer at a point this far ahead on the line",
-             min=1.0, max=100.0),
-        Port("heading_gain_per_s", "float", _D.heading_gain_per_s, "1/s",
-             "body turn rate per degree of heading error while driving", min=0.1, max=50.0),
-        Port("max_turn_rate_dps", "float", _D.max_turn_rate_dps, "deg/s", "body turn rate cap while driving",
-             min=1.0, max=720.0),
-        Port("slow_radius_cm", "float", _D.slow_radius_cm, "cm", "slow down linearly over the last part of a leg",
-             min=0.0, max=100.0),
-        Port("min_drive_dps", "float", _D.min_drive_dps, "deg/s", "floor of the slowed-down wheel speed",
-             min=1.0, max=1050.0),
-        Port("rotate_tolerance_deg", "float", _D.rotate_tolerance_deg, "deg", "a turn is done this close",
-             min=0.05, max=10.0),
-        Port("rotate_gain_per_s", "float", _D.rotate_gain_per_s, "1/s",
-             "turn wheel speed per wheel degree still to turn", min=0.1, max=50.0),
-        Port("min_rotate_dps", "float", _D.min_rotate_dps, "deg/s", "floor of the turn wheel speed",
-             min=1.0, max=1050.0),
+    SETTINGS = (
+        Setting("cruise_dps", "float", 300.0, "deg/s", "wheel speed on a straight leg", min=10.0, max=1050.0),
+        Setting("turn_dps", "float", 200.0, "deg/s", "top wheel speed of an on-the-spot turn",
+                min=10.0, max=1050.0),
+        Setting("align_deg", "float", 5.0, "deg", "turn on the spot first when the heading is off the leg by "
+                "more than this", min=0.0, max=90.0),
+        Setting("tolerance_cm", "float", 0.25, "cm", "a leg is done this close to its end",
+                min=0.01, max=10.0),
+        Setting("lookahead_cm", "float", _D.lookahead_cm, "cm", "steer at a point this far ahead on the line",
+                min=1.0, max=100.0),
+        Setting("heading_gain_per_s", "float", _D.heading_gain_per_s, "1/s",
+                "body turn rate per degree of heading error while driving", min=0.1, max=50.0),
+        Setting("max_turn_rate_dps", "float", _D.max_turn_rate_dps, "deg/s", "body turn rate cap while driving",
+                min=1.0, max=720.0),
+        Setting("slow_radius_cm", "float", _D.slow_radius_cm, "cm",
+                "slow down linearly over the last part of a leg",
+                min=0.0, max=100.0),
+        Setting("min_drive_dps", "float", _D.min_drive_dps, "deg/s", "floor of the slowed-down wheel speed",
+                min=1.0, max=1050.0),
+        Setting("rotate_tolerance_deg", "float", _D.rotate_tolerance_deg, "deg", "a turn is done this close",
+                min=0.05, max=10.0),
+        Setting("rotate_gain_per_s", "float", _D.rotate_gain_per_s, "1/s",
+                "turn wheel speed per wheel degree still to turn", min=0.1, max=50.0),
+        Setting("min_rotate_dps", "float", _D.min_rotate_dps, "deg/s", "floor of the turn wheel speed",
+                min=1.0, max=1050.0),
     )
     _PARAM_NAMES = ("tolerance_cm", "lookahead_cm", "heading_gain_per_s", "max_turn_rate_dps",
                     "slow_radius_cm", "min_drive_dps", "rotate_tolerance_deg", "rotate_gain_per_s",
@@ -125,9 +126,9 @@ class HeadingHoldNavigator(Module):
                                       max_wheel_dps=g.max_motor_dps,
                                       **{k: self.settings[k] for k in self._PARAM_NAMES})
 
-    def leg(self, start: Point, target: Point) -> Leg:
-        return Leg(start, target, self.params, self.settings["cruise_dps"], self.settings["turn_dps"],
+    def leg(self, start: Point, target: Point) -> StraightLeg:
+        return StraightLeg(start, target, self.params, self.settings["cruise_dps"], self.settings["turn_dps"],
                    self.settings["align_deg"])
 
-    def turn(self, heading_deg: float) -> Turn:
-        return Turn(heading_deg, self.params, self.settings["turn_dps"])
+    def turn(self, heading_deg: float) -> SpotTurn:
+        return SpotTurn(heading_deg, self.params, self.settings["turn_dps"])

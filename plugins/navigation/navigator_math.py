@@ -16,7 +16,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from executive.geometry import Pose, bearing_deg, wrap180
+from executive import Pose, bearing_deg, wrap180
 
 # A leg shorter than this is treated as having no direction.
 _MIN_LEG_CM = 1e-9

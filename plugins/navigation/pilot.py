@@ -1,7 +1,7 @@
 """Pilot module `watchful`: follows a path with the navigator, watching the
 ultrasonic for obstacles and for a robot that is jammed.
 
-pilot.trip(plan, avoid) gives a Trip; the behaviour calls
+pilot.trip(plan, avoid) gives a Trip (WatchfulTrip); the behaviour calls
 trip.step(pose, frame, now) once per tick and applies the wheel speeds it
 returns, until trip.status is SUCCESS or FAILURE (trip.reason says why).
 
@@ -29,11 +29,11 @@ import statistics
 from collections import deque
 from typing import Callable, Optional
 
-from executive import Module, Pose, Port, Status
+from executive import (Leg, Maneuver, Navigator, ObstacleAvoider, Pathfinder, Pilot, Pose, SensorFrame, Setting,
+                       Situation, Status, Trip, UltrasonicFilter)
 
-from .avoiders import Situation
 from .common import fmt_point
-from .pathfinding import Point
+from .pathfinding_math import Point
 
 LEG, SETTLE, MANEUVER = "leg", "settle", "maneuver"
 
@@ -122,7 +122,7 @@ class JamDetector:
         return self._samples[-1][1] if self._samples else None
 
 
-class Trip:
+class WatchfulTrip(Trip):
     """Following one plan: a list of (point_cm, is_goal) to visit in order.
 
     A goal is a point the caller asked for (the target, a path point);
@@ -141,7 +141,7 @@ class Trip:
         self.status = Status.RUNNING
         self.reason = ""
         self.state = LEG
-        self.leg = None
+        self.leg: Optional[Leg] = None
         self.detections = 0
         self.echo = EchoFilter(self.st["echo_window"], self.st["no_echo_cm"])
         self.jam = JamDetector(self.st["jam_travel_cm"], self.st["jam_band_cm"], self.st["jam_range_cm"])
@@ -150,7 +150,7 @@ class Trip:
         self._still_since: Optional[float] = None
         self._still_pose: Optional[Pose] = None
         self._settle_until = 0.0
-        self._maneuver = None
+        self._maneuver: Optional[Maneuver] = None
         self._maneuver_until = 0.0
         self._last_distance: Optional[float] = None
 
@@ -184,10 +184,10 @@ class Trip:
         return now - self._still_since >= self.st["stall_s"]
 
     # -- the step ------------------------------------------------------------
-    def step(self, pose: Pose, frame, now: float) -> tuple[float, float]:
+    def step(self, pose: Pose, frame: SensorFrame, now: float) -> tuple[float, float]:
         if self.status != Status.RUNNING:
             return 0.0, 0.0
-        raw = getattr(frame, "ultrasonic_cm", None)
+        raw = frame.ultrasonic_cm
         distance = self.pilot.filtered_distance(self.echo, raw)
         if distance is not None:
             self._last_distance = distance
@@ -283,7 +283,7 @@ class Trip:
         left, right, done = self._maneuver.step(pose, reading)
         if not done:
             return left, right
-        if getattr(self._maneuver, "gave_up", False):
+        if self._maneuver.gave_up:
             return self._fail(f"went round the obstacle without finding a clear way to {fmt_point(self.goal)}")
         self._replace_to_goal([self.goal])   # the manoeuvre ends pointing at the goal, the way clear
         self.state = LEG
@@ -294,58 +294,51 @@ def _pose_list(pose: Pose) -> list[float]:
     return [round(pose.x_cm, 2), round(pose.y_cm, 2), round(pose.theta_deg, 2)]
 
 
-class WatchfulPilot(Module):
-    ROLE = "pilot"
+class WatchfulPilot(Pilot):
     NAME = "watchful"
     DESCRIPTION = ("follows a path with the navigator; stops for an obstacle ahead and asks the "
                    "obstacle_avoider for a detour; fails a trip that is jammed or stays blocked")
-    PORTS = (
-        Port("obstacle_cm", "float", 32.0, "cm", "an echo closer than this (from the sensor) is an obstacle; "
-             "0 turns obstacle detection off. At least half the robot's width / sin(cone half-angle) "
-             "(8 / sin 15° = 31 cm): a face alongside the robot's path is seen at the cone's edge only "
-             "that far", min=0.0, max=255.0),
-        Port("clearance_cm", "float", 12.0, "cm", "room the body needs beyond a leg's end (an echo "
-             "farther than that is not in the way)", min=0.0, max=100.0),
-        Port("detect_on", "str", "glimpse", "", "glimpse: `confirm` valid echoes closer than obstacle_cm "
-             "among the last echo_window readings (a face beside the path shows only briefly at the cone's "
-             "edge); filtered: the filtered distance (the ultrasonic_filter's, else a median of the window)",
-             choices=("glimpse", "filtered")),
-        Port("confirm", "int", 1, "echoes", "close echoes in the window that make an obstacle (more on a "
-             "sensor with spurious short echoes)", min=1, max=50),
-        Port("echo_window", "int", 5, "readings", "the pilot's window of readings: for glimpses, and its own "
-             "median when the robot has no ultrasonic_filter", min=1, max=50),
-        Port("no_echo_cm", "float", 255.0, "cm", "a reading at or beyond this is no echo", min=1.0),
-        Port("settle_s", "float", 0.3, "s", "stand still this long before planning the detour", min=0.0),
-        Port("max_detections", "int", 8, "", "a trip fails after more obstacle detections than this", min=0),
-        Port("jam_travel_cm", "float", 15.0, "cm", "estimate travel with a still ultrasonic that means jammed",
-             min=1.0),
-        Port("jam_band_cm", "float", 2.0, "cm", "echoes within this of each other count as still", min=0.0),
-        Port("jam_range_cm", "float", 28.0, "cm", "only echoes closer than this can mean jammed: a face "
-             "parallel to the path reads a steady p / sin(cone half-angle), under 28 cm only when it is "
-             "closer than 7.2 cm to the centre line, i.e. rubbing the body", min=1.0, max=255.0),
-        Port("stall_s", "float", 3.0, "s", "fail when the estimate has not changed this long while driving",
-             min=0.1),
-        Port("maneuver_timeout_s", "float", 60.0, "s", "a detour manoeuvre (wall following) must end by then",
-             min=1.0),
+    SETTINGS = (
+        Setting("obstacle_cm", "float", 32.0, "cm", "an echo closer than this (from the sensor) is an obstacle; "
+                "0 turns obstacle detection off. At least half the robot's width / sin(cone half-angle) "
+                "(8 / sin 15° = 31 cm): a face alongside the robot's path is seen at the cone's edge only "
+                "that far", min=0.0, max=255.0),
+        Setting("clearance_cm", "float", 12.0, "cm", "room the body needs beyond a leg's end (an echo "
+                "farther than that is not in the way)", min=0.0, max=100.0),
+        Setting("detect_on", "str", "glimpse", "", "glimpse: `confirm` valid echoes closer than obstacle_cm "
+                "among the last echo_window readings (a face beside the path shows only briefly at the cone's "
+                "edge); filtered: the filtered distance (the ultrasonic_filter's, else a median of the window)",
+                choices=("glimpse", "filtered")),
+        Setting("confirm", "int", 1, "echoes", "close echoes in the window that make an obstacle (more on a "
+                "sensor with spurious short echoes)", min=1, max=50),
+        Setting("echo_window", "int", 5, "readings", "the pilot's window of readings: for glimpses, and its own "
+                "median when the robot has no ultrasonic_filter", min=1, max=50),
+        Setting("no_echo_cm", "float", 255.0, "cm", "a reading at or beyond this is no echo", min=1.0),
+        Setting("settle_s", "float", 0.3, "s", "stand still this long before planning the detour", min=0.0),
+        Setting("max_detections", "int", 8, "", "a trip fails after more obstacle detections than this", min=0),
+        Setting("jam_travel_cm", "float", 15.0, "cm", "estimate travel with a still ultrasonic that means jammed",
+                min=1.0),
+        Setting("jam_band_cm", "float", 2.0, "cm", "echoes within this of each other count as still", min=0.0),
+        Setting("jam_range_cm", "float", 28.0, "cm", "only echoes closer than this can mean jammed: a face "
+                "parallel to the path reads a steady p / sin(cone half-angle), under 28 cm only when it is "
+                "closer than 7.2 cm to the centre line, i.e. rubbing the body", min=1.0, max=255.0),
+        Setting("stall_s", "float", 3.0, "s", "fail when the estimate has not changed this long while driving",
+                min=0.1),
+        Setting("maneuver_timeout_s", "float", 60.0, "s", "a detour manoeuvre (wall following) must end by then",
+                min=1.0),
     )
-
-    def __init__(self, **settings):
-        super().__init__(**settings)
-
-    def bind(self, robot) -> None:
-        super().bind(robot)
 
     # modules looked up when used, so a config without an avoider still loads
     @property
-    def navigator(self):
+    def navigator(self) -> Navigator:
         return self.robot.module("navigator")
 
     @property
-    def pathfinder(self):
+    def pathfinder(self) -> Pathfinder:
         return self.robot.module("pathfinder")
 
     @property
-    def avoider(self):
+    def avoider(self) -> ObstacleAvoider:
         return self.robot.module("obstacle_avoider")
 
     @property
@@ -356,10 +349,11 @@ class WatchfulPilot(Module):
         """The distance ahead: the robot's ultrasonic_filter when it has one, else the trip's median."""
         mine = own.push(raw)
         if self.robot is not None and self.robot.has("ultrasonic_filter"):
-            value = getattr(self.robot.module("ultrasonic_filter"), "distance_cm", None)
+            ultrasonic: UltrasonicFilter = self.robot.module("ultrasonic_filter")
+            value = ultrasonic.distance_cm
             return value if own.valid(value) else None
         return mine
 
-    def trip(self, plan: list[tuple[Point, bool]], avoid: bool = True) -> Trip:
+    def trip(self, plan: list[tuple[Point, bool]], avoid: bool = True) -> WatchfulTrip:
         emit = self.robot.event if self.robot is not None else (lambda kind, **data: None)
-        return Trip(self, plan, avoid, emit)
+        return WatchfulTrip(self, plan, avoid, emit)

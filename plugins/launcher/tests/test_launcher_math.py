@@ -2,8 +2,8 @@ import math
 
 import pytest
 
-from plugins.launcher.launcher_math import (Magazine, MagazineEmpty, Step, aim_heading,
-                                            fire_sequence, landing_point, launch_position)
+from executive import advance
+from plugins.launcher.launcher_math import Step, aim_heading, fire_sequence, with_return_to_rest
 
 
 def test_fire_sequence_order_motors_and_signs():
@@ -38,26 +38,13 @@ def test_fire_sequence_rejects_non_positive_magnitudes(kwargs):
         fire_sequence(**kwargs)
 
 
-def test_magazine_counts_down_and_raises_when_empty():
-    mag = Magazine(2)
-    assert mag.count == 2 and not mag.empty
-    assert mag.take() == 1
-    assert mag.take() == 0
-    assert mag.empty
-    with pytest.raises(MagazineEmpty):
-        mag.take()
-    assert mag.count == 0  # a failed take changes nothing
-
-
-@pytest.mark.parametrize("bad", [-1, 1.5])
-def test_magazine_rejects_bad_counts(bad):
-    with pytest.raises(ValueError):
-        Magazine(bad)
-
-
-def test_empty_magazine():
-    with pytest.raises(MagazineEmpty):
-        Magazine(0).take()
+def test_return_to_rest_appends_the_opposite_net_moves():
+    steps = [Step("m2", 360.0, 400.0), Step("m2", -300.0, 400.0), Step("m1", -120.0, 300.0),
+             Step("m1", 200.0, 600.0)]
+    out = with_return_to_rest(steps, 250.0)
+    assert out[:4] == steps
+    assert out[4:] == [Step("m2", -60.0, 250.0), Step("m1", -80.0, 250.0)]
+    assert with_return_to_rest(steps[:2] + [Step("m2", -60.0, 1.0)], 250.0) == steps[:2] + [Step("m2", -60.0, 1.0)]
 
 
 @pytest.mark.parametrize("dx, dy, expected", [
@@ -68,25 +55,10 @@ def test_aim_heading(dx, dy, expected):
     assert aim_heading(100.0, 80.0, 100.0 + dx, 80.0 + dy) == pytest.approx(expected)
 
 
-def test_landing_point_hand_computed():
-    # 60° east of north, 100 cm: x += 100 sin 60, y += 100 cos 60
-    x, y = landing_point(10.0, 20.0, 60.0, 100.0)
-    assert x == pytest.approx(10.0 + 50.0 * math.sqrt(3.0))
-    assert y == pytest.approx(70.0)
-
-
 def test_aiming_then_shooting_hits_the_target():
-    # round trip: aim at the target from anywhere, shoot with exactly the right range
+    # round trip: aim at the target from anywhere, a ball flying exactly the distance lands on it
     for (x, y), (tx, ty) in [((30.0, 30.0), (200.0, 250.0)), ((250.0, 40.0), (10.0, 300.0)),
                              ((100.0, 100.0), (100.0, 20.0))]:
         theta = aim_heading(x, y, tx, ty)
-        lx, ly = landing_point(x, y, theta, math.hypot(tx - x, ty - y))
+        lx, ly = advance(x, y, theta, math.hypot(tx - x, ty - y))
         assert (lx, ly) == pytest.approx((tx, ty))
-
-
-def test_launch_position_is_the_inverse_of_landing_point():
-    for theta in (0.0, 33.0, 90.0, 200.0, 359.0):
-        sx, sy = launch_position(150.0, 240.0, theta, 120.0)
-        assert landing_point(sx, sy, theta, 120.0) == pytest.approx((150.0, 240.0))
-        assert math.hypot(150.0 - sx, 240.0 - sy) == pytest.approx(120.0)
-        assert aim_heading(sx, sy, 150.0, 240.0) == pytest.approx(theta)

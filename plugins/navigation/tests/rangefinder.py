@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import math
 
-from executive.geometry import Pose
+from executive import Pose
 
 
 def _ray_disc(sx, sy, dx, dy, disc):

@@ -5,16 +5,14 @@ import math
 
 import pytest
 
-from executive import Geometry, Pose, PortError, SensorFrame, SourceErrors, Status
+from executive import Geometry, Port, Pose, PortError, SensorFrame, Situation, SourceErrors, Status
 from executive.config import robot_config_from_dict
-from plugins.navigation.avoiders import (AStarAvoider, Situation, SwapAxesAvoider, WallFollowAvoider,
-                                         travelled_axis_order)
-from executive import Port
 from plugins.navigation.common import off_field, parse_field_tiles
 from plugins.navigation.navigator import HeadingHoldNavigator
-from plugins.navigation.pathfinders import (AStarPathfinder, AxisPathfinder, SegmentedPathfinder,
-                                            box_corners_cm)
-from plugins.navigation.pathfinding import TileGrid
+from plugins.navigation.obstacle_avoider import (AStarAvoider, SwapAxesAvoider, WallFollowAvoider,
+                                                 travelled_axis_order)
+from plugins.navigation.pathfinder import AStarPathfinder, AxisPathfinder, SegmentedPathfinder
+from plugins.navigation.pathfinding_math import box_corners_cm
 from plugins.navigation.pilot import EchoFilter, JamDetector, WatchfulPilot, glimpse, in_the_way
 from plugins.navigation.tests.rangefinder import reading
 from plugins.navigation.tests.unicycle import step
@@ -110,6 +108,20 @@ def test_axis_and_segmented_orders():
     assert AxisPathfinder(order="yx").plan((0.0, 0.0), (60.0, 90.0)) == [(0.0, 90.0), (60.0, 90.0)]
     path = SegmentedPathfinder(order="yx").plan((0.0, 0.0), (2 * T, 2.5 * T))
     assert path == [(0.0, T), (0.0, 2 * T), (0.0, 2.5 * T), (T, 2.5 * T), (2 * T, 2.5 * T)]
+
+
+def test_with_order_gives_the_planner_with_the_other_axis_first():
+    seg = SegmentedPathfinder(order="xy", min_segment_cm=5.0)
+    seg.set_field((8, 6))
+    assert seg.with_order("xy") is seg
+    other = seg.with_order("yx")
+    assert isinstance(other, SegmentedPathfinder) and other.order == "yx"
+    assert other.settings["min_segment_cm"] == 5.0 and other.field_tiles == (8, 6)
+    assert other.plan((0.0, 0.0), (T, T)) == [(0.0, T), (T, T)]
+    # A* has no axis order: the same planner; the axis planners make no grid
+    astar = AStarPathfinder()
+    assert astar.order is None and astar.with_order("yx") is astar and astar.tile_step_cm is None
+    assert seg.grid is None and seg.tile_step_cm == T and AxisPathfinder().tile_step_cm is None
 
 
 def test_astar_blocks_the_known_obstacles():

@@ -3,7 +3,7 @@ import statistics
 
 import pytest
 
-from executive.geometry import Pose, advance
+from executive import Pose, advance
 from plugins.navigation.navigator_math import (NavigatorParams, drive_speeds, heading_to,
                                                rotate_speeds, turn_angle)
 from plugins.navigation.tests.unicycle import step

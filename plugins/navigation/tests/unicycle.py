@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import math
 
-from executive.geometry import Pose, wrap360
+from executive import Pose, wrap360
 
 
 def wheel_dps_to_cm_s(dps: float, wheel_diameter_cm: float) -> float:

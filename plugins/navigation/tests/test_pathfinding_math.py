@@ -3,11 +3,19 @@ import time
 
 import pytest
 
-from executive.geometry import Pose
-from plugins.navigation.pathfinding import (TileGrid, astar_path, axis_path, path_length,
-                                            segmented_path)
+from executive import Pose
+from plugins.navigation.pathfinding_math import TileGrid, astar_path, axis_path, segmented_path
 
 T = 30.48
+
+
+def path_length(start, path) -> float:
+    """Total length of start → path[0] → … → path[-1]."""
+    total, previous = 0.0, start
+    for p in path:
+        total += math.hypot(p[0] - previous[0], p[1] - previous[1])
+        previous = p
+    return total
 
 
 def assert_points(path, expected):

@@ -1,78 +1,82 @@
-"""Pathfinder modules: `axis`, `segmented`, `astar` (pathfinding.py does the planning).
+"""Pathfinder modules: `axis`, `segmented`, `astar` (pathfinding_math.py does the planning).
 
 Every pathfinder answers plan(start_cm, target_cm) with a list of waypoints
 in cm (excluding the start, ending at the target), or None with
-`last_reason` saying why. `order` is the axis order ("xy"/"yx") of the axis
-planners, None for A*; the swap_axes avoider reads it.
+`last_reason` saying why (executive.Pathfinder). `order` is the axis order
+("xy"/"yx") of the axis planners, None for A*; the swap_axes avoider reads
+it, go_to asks `with_order` for another.
 """
 from __future__ import annotations
 
 import math
 from typing import Any, Optional
 
-from executive import TILE_CM, Module, Port, PortError
+from executive import TILE_CM, Pathfinder, PortError, Setting
 
 from .common import DEFAULT_FIELD_TILES, parse_field_tiles
-from .pathfinding import ORDERS, Point, TileGrid, astar_path, axis_path, segmented_path
+from .pathfinding_math import (ORDERS, Point, TileGrid, astar_path, axis_path, block_obstacles,
+                               segmented_path, unreachable_reason)
 
-FIELD_TILES_SETTING = Port("field_tiles", "list", list(DEFAULT_FIELD_TILES), "tiles",
-                           "field size [nx, ny] (targets off it are refused; the A* grid)")
-ORDER_SETTING = Port("order", "str", "xy", "", "which axis first: xy (x then y) or yx", choices=ORDERS)
+FIELD_TILES_SETTING = Setting("field_tiles", "list", list(DEFAULT_FIELD_TILES), "tiles",
+                              "field size [nx, ny] (targets off it are refused; the A* grid)")
+ORDER_SETTING = Setting("order", "str", "xy", "", "which axis first: xy (x then y) or yx", choices=ORDERS)
 
 
-class Pathfinder(Module):
-    """Base: the field size and the plan() contract."""
-
-    ROLE = "pathfinder"
-    order: Optional[str] = None
-    tile_step_cm: Optional[float] = None  # a waypoint per tile (segmented), for the swap_axes avoider
+class _OnField:
+    """What every pathfinder here shares: the field size, from the setting until the mission gives it."""
 
     def __init__(self, **settings):
         super().__init__(**settings)
-        self.field_tiles = parse_field_tiles(self.settings.get("field_tiles", DEFAULT_FIELD_TILES))
-        self.last_reason = ""
+        self._field_tiles = parse_field_tiles(self.settings["field_tiles"])
+
+    @property
+    def field_tiles(self) -> tuple[int, int]:
+        return self._field_tiles
 
     def set_field(self, field_tiles: tuple[int, int]) -> None:
-        """The field size the mission gives (map information)."""
-        self.field_tiles = tuple(field_tiles)
-
-    def plan(self, start: Point, target: Point) -> Optional[list[Point]]:
-        raise NotImplementedError
+        self._field_tiles = tuple(field_tiles)
 
 
-class AxisPathfinder(Pathfinder):
-    NAME = "axis"
-    DESCRIPTION = "axis by axis: along x then y (or y then x), one leg per axis (seed design)"
-    PORTS = (ORDER_SETTING, FIELD_TILES_SETTING)
+class _AxisOrder(_OnField):
+    """The axis planners: an `order` setting, and the same planner with the other order."""
 
     @property
     def order(self) -> str:
         return self.settings["order"]
 
-    def plan(self, start, target):
+    def with_order(self, order: str) -> Pathfinder:
+        if order == self.order:
+            return self
+        other = type(self)(**{**self.settings, "order": order})
+        other.set_field(self.field_tiles)
+        return other
+
+
+class AxisPathfinder(_AxisOrder, Pathfinder):
+    NAME = "axis"
+    DESCRIPTION = "axis by axis: along x then y (or y then x), one leg per axis (seed design)"
+    SETTINGS = (ORDER_SETTING, FIELD_TILES_SETTING)
+
+    def plan(self, start: Point, target: Point) -> Optional[list[Point]]:
         return axis_path(start, target, self.order)
 
 
-class SegmentedPathfinder(Pathfinder):
+class SegmentedPathfinder(_AxisOrder, Pathfinder):
     NAME = "segmented"
     DESCRIPTION = "axis by axis with a waypoint at every tile along each axis (seed design, corrected)"
-    PORTS = (ORDER_SETTING, FIELD_TILES_SETTING,
-             Port("min_segment_cm", "float", 1.0, "cm", "a last piece shorter than this joins the tile before",
-                  min=0.0, max=TILE_CM))
-
-    @property
-    def order(self) -> str:
-        return self.settings["order"]
+    SETTINGS = (ORDER_SETTING, FIELD_TILES_SETTING,
+                Setting("min_segment_cm", "float", 1.0, "cm",
+                        "a last piece shorter than this joins the tile before", min=0.0, max=TILE_CM))
 
     @property
     def tile_step_cm(self) -> float:
         return TILE_CM
 
-    def plan(self, start, target):
+    def plan(self, start: Point, target: Point) -> Optional[list[Point]]:
         return segmented_path(start, target, TILE_CM, self.order, self.settings["min_segment_cm"])
 
 
-class ObstacleList(Port):
+class ObstacleList(Setting):
     """Obstacles in the field files' syntax (tiles for centres, cm for sizes), checked at config load:
 
         - box: {center: [5.5, 2.5], size_cm: [20, 20], angle_deg: 0}
@@ -123,57 +127,37 @@ def _obstacle(name: str, item: Any) -> dict:
                                                                        body["radius_cm"], 0.0)}}
 
 
-def box_corners_cm(center_cm: Point, size_cm: tuple[float, float], angle_deg: float) -> list[Point]:
-    """A box's corners in the field frame; angle_deg turns it clockwise (like headings)."""
-    hx, hy = size_cm[0] / 2.0, size_cm[1] / 2.0
-    a = math.radians(angle_deg)
-    c, s = math.cos(a), math.sin(a)
-    cx, cy = center_cm
-    return [(cx + x * c + y * s, cy - x * s + y * c) for x, y in ((-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy))]
+KNOWN_OBSTACLES_SETTING = ObstacleList(
+    "known_obstacles", "list", [], "", "obstacles known beforehand, as in a field file: "
+    "{box: {center, size_cm, angle_deg}} or {cylinder: {center, radius_cm}} (centres in tiles)")
 
 
-def block_obstacles(grid: TileGrid, obstacles: list[dict], margin_cm: float) -> None:
-    """Block the cells the obstacles (a turned box by its bounding box) come into."""
-    t = grid.tile_cm
-    for ob in obstacles:
-        (kind, body), = ob.items()
-        cx, cy = body["center"][0] * t, body["center"][1] * t
-        if kind == "box":
-            xs, ys = zip(*box_corners_cm((cx, cy), body["size_cm"], body["angle_deg"]))
-            grid.block_rect(min(xs), min(ys), max(xs), max(ys), margin_cm)
-        else:
-            grid.block_circle(cx, cy, body["radius_cm"], margin_cm)
-
-
-class AStarPathfinder(Pathfinder):
+class AStarPathfinder(_OnField, Pathfinder):
     NAME = "astar"
     DESCRIPTION = ("A* on the tile grid round the known obstacles and those detected on the way "
                    "(waypoints at tile centres)")
-    PORTS = (
+    SETTINGS = (
         FIELD_TILES_SETTING,
-        ObstacleList("known_obstacles", "list", [], "",
-                     "obstacles known beforehand, as in a field file: {box: {center, size_cm, angle_deg}} "
-                     "or {cylinder: {center, radius_cm}} (centres in tiles)"),
-        Port("margin_cm", "float", 0.0, "cm", "grow known obstacles by this before blocking tiles "
-             "(paths run through tile centres, a tile from an obstacle's tile)", min=0.0, max=100.0),
-        Port("allow_diagonal", "bool", False, "", "8-connected moves (no blocked corner cut)"),
-        Port("turn_cost", "float", 0.01, "tiles", "cost of a change of direction (fewest turns among equals)",
-             min=0.0, max=10.0),
+        KNOWN_OBSTACLES_SETTING,
+        Setting("margin_cm", "float", 0.0, "cm", "grow known obstacles by this before blocking tiles "
+                "(paths run through tile centres, a tile from an obstacle's tile)", min=0.0, max=100.0),
+        Setting("allow_diagonal", "bool", False, "", "8-connected moves (no blocked corner cut)"),
+        Setting("turn_cost", "float", 0.01, "tiles",
+                "cost of a change of direction (fewest turns among equals)", min=0.0, max=10.0),
     )
 
     def __init__(self, **settings):
         super().__init__(**settings)
-        known = self.settings["known_obstacles"]
-        # a list from Python may not have been through the port yet
-        self.known_obstacles = self.PORTS[1].coerce(known)
-        self.grid = self._base_grid()
+        # a list from Python may not have been through the setting yet
+        self.known_obstacles = KNOWN_OBSTACLES_SETTING.coerce(self.settings["known_obstacles"])
+        self.grid: TileGrid = self._base_grid()
 
     def _base_grid(self) -> TileGrid:
         grid = TileGrid(*self.field_tiles, TILE_CM)
         block_obstacles(grid, self.known_obstacles, self.settings["margin_cm"])
         return grid
 
-    def set_field(self, field_tiles) -> None:
+    def set_field(self, field_tiles: tuple[int, int]) -> None:
         if tuple(field_tiles) == tuple(self.field_tiles):
             return
         detected = self.grid.blocked
@@ -185,18 +169,8 @@ class AStarPathfinder(Pathfinder):
     def reset(self) -> None:
         self.grid = self._base_grid()
 
-    def plan(self, start, target):
+    def plan(self, start: Point, target: Point) -> Optional[list[Point]]:
         path = astar_path(self.grid, start, target, self.settings["allow_diagonal"], self.settings["turn_cost"])
         if path is None:
             self.last_reason = unreachable_reason(self.grid, target)
         return path
-
-
-def unreachable_reason(grid: TileGrid, target: Point) -> str:
-    """Why astar_path found no path to the target on this grid."""
-    if not grid.contains(*target):
-        return "the target is off the field"
-    cell = grid.cell_of(*target)
-    if not grid.is_free(*cell):
-        return f"the target's tile {list(cell)} is blocked"
-    return f"no free tiles lead to the target's tile {list(cell)} ({len(grid.blocked)} tiles blocked)"

@@ -18,10 +18,10 @@ import math
 from dataclasses import dataclass
 from typing import NamedTuple, Optional
 
-from executive.geometry import Pose, advance
+from executive import Maneuver, Pose, advance
 
 from .navigator_math import heading_to, turn_angle
-from .pathfinding import Point, TileGrid, astar_path, axis_path, segmented_path, swap_order
+from .pathfinding_math import Point, TileGrid, astar_path, axis_path, segmented_path, swap_order
 
 
 def swap_axes_replan(pose: Pose, target: Point, original_order: str,
@@ -98,7 +98,7 @@ STEER = "steer"
 DONE = "done"
 
 
-class WallFollow:
+class WallFollow(Maneuver):
     """Bang-bang edge following with a front range sensor, as a state machine.
 
     side is where the obstacle is kept: "right" turns away counter-clockwise,

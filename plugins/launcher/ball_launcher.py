@@ -1,5 +1,6 @@
-"""Ball launcher module `crossbow`: the seed design's four steps on m1/m2,
-the magazine, and the aim.
+"""Ball launcher module `crossbow` (executive.BallLauncher): the seed design's
+four steps on m1/m2, the magazine, and the aim. Fire through the role's
+`salvo()`.
 
 One shot (launcher_math.fire_sequence, then back to rest):
   1. m2 +cock_deg   winds the elastic and cocks the bow
@@ -17,24 +18,38 @@ from __future__ import annotations
 
 from typing import Optional
 
-from executive import Module, Pose, Port
+from executive import BallLauncher, Magazine, Pose, Setting, ShotRun
 
-from .launcher_math import Magazine, Step, aim_heading, fire_sequence
+from .launcher_math import Step, aim_heading, fire_sequence, with_return_to_rest
 
 REACHED_DEG = 1.0   # one tachometer count
 
 
-def with_return_to_rest(steps: list[Step], return_dps: float) -> list[Step]:
-    """The steps followed by the moves that bring each motor back to where it started."""
-    out = list(steps)
-    for motor in ("m2", "m1"):
-        net = sum(s.target_deg_delta for s in steps if s.motor == motor)
-        if abs(net) > 1e-9:
-            out.append(Step(motor, -net, return_dps))
-    return out
+class MagazineEmpty(RuntimeError):
+    """take() on an empty magazine."""
 
 
-class ShotRun:
+class CrossbowMagazine(Magazine):
+    """The balls the robot carries. take() removes one and raises when none is left."""
+
+    def __init__(self, count: int):
+        if int(count) != count or count < 0:
+            raise ValueError(f"ball count must be a whole number >= 0, got {count}")
+        self._count = int(count)
+
+    @property
+    def count(self) -> int:
+        return self._count
+
+    def take(self) -> int:
+        """Remove one ball; returns how many are left."""
+        if self._count == 0:
+            raise MagazineEmpty("the magazine is empty")
+        self._count -= 1
+        return self._count
+
+
+class CrossbowShot(ShotRun):
     """Runs the steps of one shot: step(tacho, now) -> (speeds, done, error).
 
     speeds is a {motor: °/s} dict to apply; error is "" or why the shot
@@ -83,42 +98,50 @@ class ShotRun:
         return {"m1": 0.0, "m2": 0.0}, True, ""
 
 
-class Crossbow(Module):
-    ROLE = "ball_launcher"
+class Crossbow(BallLauncher):
     NAME = "crossbow"
     DESCRIPTION = ("two-motor crossbow: m2 cocks and unwinds, m1 loads (counter-clockwise) and fires "
                    "(clockwise); counts the balls in the magazine")
-    PORTS = (
-        Port("balls", "int", 5, "", "balls in the magazine at the start (fire takes the blackboard's "
-             "'balls' instead when the mission has it)", min=0),
-        Port("cock_deg", "float", 380.0, "deg", "m2 rotation that winds the elastic and cocks the bow", min=1.0),
-        Port("unwind_deg", "float", 0.0, "deg", "m2 reverse rotation that frees the string (0: cock_deg)",
-             min=0.0),
-        Port("load_deg", "float", 135.0, "deg", "m1 counter-clockwise rotation that loads a ball", min=1.0),
-        Port("fire_deg", "float", 230.0, "deg", "m1 clockwise rotation from the loaded position that "
-             "releases the pin", min=1.0),
-        Port("cock_dps", "float", 600.0, "deg/s", "m2 speed", min=1.0, max=1560.0),
-        Port("load_dps", "float", 400.0, "deg/s", "m1 speed while loading", min=1.0, max=1560.0),
-        Port("fire_dps", "float", 800.0, "deg/s", "m1 speed while firing", min=1.0, max=1560.0),
-        Port("return_dps", "float", 400.0, "deg/s", "speed back to the rest angles", min=1.0, max=1560.0),
-        Port("approach_deg", "float", 30.0, "deg", "slow down over the last part of each step", min=0.1),
-        Port("min_dps", "float", 100.0, "deg/s", "floor of the slowed-down speed", min=1.0),
-        Port("step_timeout_s", "float", 3.0, "s", "a step not done by then fails the shot", min=0.1),
-        Port("range_cm", "float", 150.0, "cm", "how far a ball flies (for the aim check)", min=0.0),
+    SETTINGS = (
+        Setting("balls", "int", 5, "", "balls in the magazine at the start (fire takes the blackboard's "
+                "'balls' instead when the mission has it)", min=0),
+        Setting("cock_deg", "float", 380.0, "deg", "m2 rotation that winds the elastic and cocks the bow",
+                min=1.0),
+        Setting("unwind_deg", "float", 0.0, "deg", "m2 reverse rotation that frees the string (0: cock_deg)",
+                min=0.0),
+        Setting("load_deg", "float", 135.0, "deg", "m1 counter-clockwise rotation that loads a ball", min=1.0),
+        Setting("fire_deg", "float", 230.0, "deg", "m1 clockwise rotation from the loaded position that "
+                "releases the pin", min=1.0),
+        Setting("cock_dps", "float", 600.0, "deg/s", "m2 speed", min=1.0, max=1560.0),
+        Setting("load_dps", "float", 400.0, "deg/s", "m1 speed while loading", min=1.0, max=1560.0),
+        Setting("fire_dps", "float", 800.0, "deg/s", "m1 speed while firing", min=1.0, max=1560.0),
+        Setting("return_dps", "float", 400.0, "deg/s", "speed back to the rest angles", min=1.0, max=1560.0),
+        Setting("approach_deg", "float", 30.0, "deg", "slow down over the last part of each step", min=0.1),
+        Setting("min_dps", "float", 100.0, "deg/s", "floor of the slowed-down speed", min=1.0),
+        Setting("step_timeout_s", "float", 3.0, "s", "a step not done by then fails the shot", min=0.1),
+        Setting("range_cm", "float", 150.0, "cm", "how far a ball flies (for the aim check)", min=0.0),
     )
 
     def __init__(self, **settings):
         super().__init__(**settings)
-        self.magazine = Magazine(self.settings["balls"])
+        self._magazine = CrossbowMagazine(self.settings["balls"])
         self.rest: Optional[dict] = None
 
     def reset(self) -> None:
-        self.magazine = Magazine(self.settings["balls"])
+        self._magazine = CrossbowMagazine(self.settings["balls"])
         self.rest = None
+
+    @property
+    def magazine(self) -> CrossbowMagazine:
+        return self._magazine
 
     def load_magazine(self, count: int) -> None:
         """The robot carries this many balls (map information, the blackboard)."""
-        self.magazine = Magazine(count)
+        self._magazine = CrossbowMagazine(count)
+
+    @property
+    def range_cm(self) -> float:
+        return self.settings["range_cm"]
 
     def sequence(self) -> list[Step]:
         st = self.settings
@@ -127,11 +150,12 @@ class Crossbow(Module):
                               load_dps=st["load_dps"], fire_dps=st["fire_dps"])
         return with_return_to_rest(steps, st["return_dps"])
 
-    def shot(self, tacho: dict, now: float) -> ShotRun:
+    def shot(self, tacho: dict, now: float) -> CrossbowShot:
         if self.rest is None:
             self.rest = {m: tacho.get(m, 0) for m in ("m1", "m2")}
         st = self.settings
-        return ShotRun(self.sequence(), self.rest, now, st["approach_deg"], st["min_dps"], st["step_timeout_s"])
+        return CrossbowShot(self.sequence(), self.rest, now, st["approach_deg"], st["min_dps"],
+                            st["step_timeout_s"])
 
     def aim_heading(self, pose: Pose, target_cm: tuple[float, float]) -> float:
         return aim_heading(pose.x_cm, pose.y_cm, *target_cm)

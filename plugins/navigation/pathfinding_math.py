@@ -1,4 +1,5 @@
-"""Paths for the Pathfinder (seed design: Pathfinder), as pure functions.
+"""Paths for the Pathfinder (seed design: Pathfinder), as pure functions;
+the tile grid A* plans on, and the known obstacles put on it.
 
 A path is a list of (x_cm, y_cm) waypoints to visit in order; it excludes
 the start and ends exactly at the target. A path never holds a zero-length
@@ -17,7 +18,7 @@ import heapq
 import math
 from typing import Iterable, Optional
 
-from executive.geometry import TILE_CM, Pose, advance
+from executive import TILE_CM, Pose, advance
 
 Point = tuple[float, float]
 Cell = tuple[int, int]
@@ -307,10 +308,34 @@ def astar_path(grid: TileGrid, start: Point, target: Point, allow_diagonal: bool
     return _merge_collinear(start_pt, _without_repeats(start_pt, points))
 
 
-def path_length(start: Point, path: list[Point]) -> float:
-    """Total length of start → path[0] → … → path[-1]."""
-    total, previous = 0.0, start
-    for p in path:
-        total += math.hypot(p[0] - previous[0], p[1] - previous[1])
-        previous = p
-    return total
+def unreachable_reason(grid: TileGrid, target: Point) -> str:
+    """Why astar_path found no path to the target on this grid."""
+    if not grid.contains(*target):
+        return "the target is off the field"
+    cell = grid.cell_of(*target)
+    if not grid.is_free(*cell):
+        return f"the target's tile {list(cell)} is blocked"
+    return f"no free tiles lead to the target's tile {list(cell)} ({len(grid.blocked)} tiles blocked)"
+
+
+def box_corners_cm(center_cm: Point, size_cm: tuple[float, float], angle_deg: float) -> list[Point]:
+    """A box's corners in the field frame; angle_deg turns it clockwise (like headings)."""
+    hx, hy = size_cm[0] / 2.0, size_cm[1] / 2.0
+    a = math.radians(angle_deg)
+    c, s = math.cos(a), math.sin(a)
+    cx, cy = center_cm
+    return [(cx + x * c + y * s, cy - x * s + y * c) for x, y in ((-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy))]
+
+
+def block_obstacles(grid: TileGrid, obstacles: list[dict], margin_cm: float) -> None:
+    """Block the cells the obstacles (field-file syntax, centres in tiles; a turned box
+    by its bounding box) come into."""
+    t = grid.tile_cm
+    for ob in obstacles:
+        (kind, body), = ob.items()
+        cx, cy = body["center"][0] * t, body["center"][1] * t
+        if kind == "box":
+            xs, ys = zip(*box_corners_cm((cx, cy), body["size_cm"], body["angle_deg"]))
+            grid.block_rect(min(xs), min(ys), max(xs), max(ys), margin_cm)
+        else:
+            grid.block_circle(cx, cy, body["radius_cm"], margin_cm)

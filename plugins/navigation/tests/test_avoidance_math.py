@@ -3,10 +3,10 @@ import random
 
 import pytest
 
-from executive.geometry import Pose
-from plugins.navigation.avoidance import (DONE, STEER, TURN_AWAY, WallFollow, WallFollowParams,
-                                          astar_replan, swap_axes_replan)
-from plugins.navigation.pathfinding import TileGrid, astar_path, swap_order
+from executive import Pose
+from plugins.navigation.avoidance_math import (DONE, STEER, TURN_AWAY, WallFollow, WallFollowParams,
+                                               astar_replan, swap_axes_replan)
+from plugins.navigation.pathfinding_math import TileGrid, astar_path, swap_order
 from plugins.navigation.tests.rangefinder import distance_to_segment, reading
 from plugins.navigation.tests.unicycle import step
 

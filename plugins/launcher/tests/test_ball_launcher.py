@@ -1,9 +1,8 @@
 """The crossbow's shot sequence on a model motor, and fire against the simulator."""
 import pytest
 
-from executive import wrap180
-from plugins.launcher.crossbow import Crossbow, ShotRun, with_return_to_rest
-from plugins.launcher.launcher_math import Step
+from executive import BallLauncher, wrap180
+from plugins.launcher.ball_launcher import Crossbow, CrossbowMagazine, MagazineEmpty
 
 DT = 0.04
 
@@ -43,15 +42,6 @@ def run_shot(bow, motors, t0=0.0, max_s=20.0):
             motors.apply({"m1": 0.0, "m2": 0.0}, dt=0.2)   # let the motors come to rest
             return done, error, now
     raise AssertionError("the shot never ended")
-
-
-def test_return_to_rest_appends_the_opposite_net_moves():
-    steps = [Step("m2", 360.0, 400.0), Step("m2", -300.0, 400.0), Step("m1", -120.0, 300.0),
-             Step("m1", 200.0, 600.0)]
-    out = with_return_to_rest(steps, 250.0)
-    assert out[:4] == steps
-    assert out[4:] == [Step("m2", -60.0, 250.0), Step("m1", -80.0, 250.0)]
-    assert with_return_to_rest(steps[:2] + [Step("m2", -60.0, 1.0)], 250.0) == steps[:2] + [Step("m2", -60.0, 1.0)]
 
 
 def test_a_shot_passes_the_simulated_mechanism_thresholds_in_order():
@@ -105,6 +95,37 @@ def test_a_stuck_motor_fails_the_shot_with_the_reason():
     assert now == pytest.approx(2.3, abs=0.3)
 
 
+def test_magazine_counts_down_and_raises_when_empty():
+    mag = CrossbowMagazine(2)
+    assert mag.count == 2 and not mag.empty
+    assert mag.take() == 1
+    assert mag.take() == 0
+    assert mag.empty
+    with pytest.raises(MagazineEmpty):
+        mag.take()
+    assert mag.count == 0  # a failed take changes nothing
+
+
+@pytest.mark.parametrize("bad", [-1, 1.5])
+def test_magazine_rejects_bad_counts(bad):
+    with pytest.raises(ValueError):
+        CrossbowMagazine(bad)
+
+
+def test_empty_magazine():
+    with pytest.raises(MagazineEmpty):
+        CrossbowMagazine(0).take()
+
+
+def test_the_crossbow_is_a_ball_launcher():
+    bow = Crossbow(range_cm=120.0, balls=2)
+    assert isinstance(bow, BallLauncher) and bow.range_cm == 120.0 and bow.magazine.count == 2
+    bow.load_magazine(4)
+    assert bow.magazine.count == 4
+    salvo = bow.salvo(-1, balls=3)    # -1: every ball; balls reloads the magazine
+    assert salvo.count == 3 and bow.magazine.count == 3 and not salvo.done
+
+
 def test_magazine_comes_from_the_settings_and_the_blackboard(run_behaviour, range_field):
     r = run_behaviour("fire: {count: 2}", field=range_field, max_ticks=1000)
     assert r.status == "SUCCESS", r.reason
@@ -142,3 +163,21 @@ def test_fire_at_a_target_aims_first(run_behaviour, range_field):
     assert abs(wrap180(r.pose_true.theta_deg - 30.0)) < 1.0
     shot = next(e for e in r.events if e.get("kind") == "shot")
     assert abs(wrap180(shot["heading"] - 30.0)) < 1.0
+
+
+def test_fire_writes_the_balls_left_to_the_key_the_mission_gives(run_behaviour, range_field):
+    r = run_behaviour("fire: {count: 1, balls: ammo}", blackboard={"ammo": 2}, field=range_field,
+                      max_ticks=1000)
+    assert r.status == "SUCCESS", r.reason
+    assert r.blackboard["ammo"] == 1
+    assert [e["balls_left"] for e in r.events if e.get("kind") == "fired"] == [1]
+
+
+@pytest.mark.parametrize("value, needle", [("nope", "invalid literal"), (-2, "whole number >= 0")])
+def test_fire_refuses_a_blackboard_balls_that_is_no_ball_count(run_behaviour, range_field, value, needle):
+    node = ("sequence: {children: [{set: {key: ammo, value: %s}}, {fire: {count: 1, balls: ammo}}]}"
+            % (f'"{value}"' if isinstance(value, str) else value))
+    r = run_behaviour(node, field=range_field, max_ticks=100)
+    assert r.status == "FAILURE"
+    assert "blackboard 'balls' is not a ball count" in r.reason and needle in r.reason
+    assert r.stats["shots"] == 0
