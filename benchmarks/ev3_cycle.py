@@ -31,7 +31,7 @@ import tempfile
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, REPO)
 
-from executive import default_registry, load_mission, load_robot_config  # noqa: E402
+from executive import SimulatedDriver, default_registry, load_mission, load_robot_config  # noqa: E402
 from executive.runtime import Runner  # noqa: E402
 from plugins.ev3.measure_cycle import summarize, time_cycles  # noqa: E402
 from plugins.sim.driver import SimDriver  # noqa: E402
@@ -47,7 +47,7 @@ def mission_cycle_ms(robot: str, seed: int, folder: str) -> tuple[float, int, bo
     mission = load_mission(MISSION, registry)
     config = load_robot_config(os.path.join(ROBOTS, robot), registry)
     trace = os.path.join(folder, robot + ".jsonl")
-    if config.modules["driver"].cls.SIMULATED:
+    if issubclass(config.modules["driver"].cls, SimulatedDriver):
         runner = Runner(mission, config, trace_path=trace, seed=seed, overrides={"driver": {"seed": seed}})
     else:
         runner = Runner(mission, config, trace_path=trace, seed=seed, world_driver=(SimDriver, {"seed": seed}))

@@ -20,7 +20,7 @@ from py_trees.common import ComparisonExpression
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "tests"))
 
-from executive import Driver, Registry, SensorFrame  # noqa: E402
+from executive import Registry, SensorFrame, SimulatedDriver  # noqa: E402
 from executive.config import robot_config_from_dict  # noqa: E402
 from executive.leaves import register as register_core  # noqa: E402
 from executive.mission import load_mission  # noqa: E402
@@ -30,9 +30,10 @@ SELECTORS = 9
 TICKS = 20000
 
 
-class NullDriver(Driver):
+class NullDriver(SimulatedDriver):
+    """Simulated time, no world: the loop's own cost only."""
+
     NAME = "null"
-    SIMULATED = True
 
     def read(self):
         return SensorFrame()
@@ -42,6 +43,12 @@ class NullDriver(Driver):
 
     def stop_all(self):
         pass
+
+    def advance(self, dt):
+        pass
+
+    def true_pose(self):
+        return None  # no world, so no truth line in the trace (as before the split)
 
 
 def mission_yaml() -> str:

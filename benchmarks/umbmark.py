@@ -102,7 +102,7 @@ def run_set(pool, runs: int, seed: int, overrides: dict, paths: dict, robot: str
 
 
 def summarise(records: list[dict]):
-    from plugins.corrector.umbmark import centre_of_gravity, emax_syst
+    from plugins.corrector.umbmark_math import centre_of_gravity, emax_syst
 
     cw = [(r["ex"], r["ey"]) for r in records if r["ok"] and r["direction"] == "cw"]
     ccw = [(r["ex"], r["ey"]) for r in records if r["ok"] and r["direction"] == "ccw"]

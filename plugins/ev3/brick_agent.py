@@ -621,10 +621,9 @@ def main(argv=None):
     root = args.fake_sysfs
     atexit.register(stop_every_motor, root)
     signals = _Signals()
-    for name in ("SIGTERM", "SIGINT", "SIGHUP"):
-        signum = getattr(signal, name, None)
+    for signum in (signal.SIGTERM, signal.SIGINT, signal.SIGHUP):   # the agent runs on Linux (ev3dev)
         # under nohup SIGHUP arrives ignored: keep it so, the agent outlives the ssh session
-        if signum is not None and signal.getsignal(signum) != signal.SIG_IGN:
+        if signal.getsignal(signum) != signal.SIG_IGN:
             signal.signal(signum, signals.handler)
     try:
         stop_every_motor(root)  # whatever a previous program left running

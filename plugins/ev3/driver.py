@@ -37,19 +37,17 @@ import sys
 import tempfile
 import time
 
-from executive import MOTORS, Driver
-from executive import DriverError
-from executive import Port, PortError, validate_values
-from executive import SensorFrame
+from executive import (MOTORS, Driver, DriverError, PortError, RunsOnSimulatedWorld, SensorFrame, Setting,
+                       validate_values)
 
 from .brick_agent import (DEFAULT_PORT, MOTOR_ROLES, ROLES, DeviceError, Ev3Devices, LineBuffer,
                           ProtocolError, encode_message)
-from .fakesys import DRIVER_FOR_ROLE, FakeDevice, FakeSysfs, layout_for_ports
+from .fakesys import DRIVER_FOR_ROLE, FakeDevice, FakeSysfs, SimulatedWorld, layout_for_ports
 
 MOTOR_PORTS = ("outA", "outB", "outC", "outD", "")
 SENSOR_PORTS = ("in1", "in2", "in3", "in4", "")
-# driver setting -> device role of the brick-side layer
-PORT_SETTINGS = {"left_motor": "left", "right_motor": "right", "m1": "m1", "m2": "m2",
+# driver setting (the EV3 port of a device) -> device role of the brick-side layer
+DEVICE_SETTINGS = {"left_motor": "left", "right_motor": "right", "m1": "m1", "m2": "m2",
                  "ultrasonic": "ultrasonic", "colour_left": "colour_left",
                  "colour_right": "colour_right"}
 START_HINT = "start it on the brick: python3 brick_agent.py --port {port} --watchdog 0.5"
@@ -57,58 +55,57 @@ AGENT_SCRIPT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "brick_a
 SIM_AGENT_WATCHDOG_S = 0.5   # as on a brick
 
 
-def _port(name, default, choices, what):
-    return Port(name, "str", default, "", f"EV3 port of the {what} (\"\" = not fitted)",
-                choices=choices, allow_ref=False)
+def _device_setting(name, default, choices, what):
+    return Setting(name, "str", default, "", f"EV3 port of the {what} (\"\" = not fitted)",
+                choices=choices)
 
 
-class Ev3Driver(Driver):
+class Ev3Driver(Driver, RunsOnSimulatedWorld):
+    """A hardware driver; under `istallion sim --fake-sysfs` the engine runs it
+    against the simulator's world (executive.OnSimulatedWorld)."""
+
     NAME = "ev3"
     DESCRIPTION = ("a LEGO EV3 through ev3dev2: on the brick (connection: local) or "
                    "through brick_agent.py over TCP (connection: agent)")
-    PORTS = (
-        Port("connection", "str", "agent", "", "local: ev3dev2 in this process; agent: "
-             "brick_agent.py over TCP", choices=("local", "agent"), allow_ref=False),
-        Port("agent_host", "str", "ev3dev.local", "", "host name or address of the brick agent",
-             allow_ref=False),
-        Port("agent_port", "int", DEFAULT_PORT, "", "TCP port of the brick agent", min=1,
-             max=65535, allow_ref=False),
-        Port("connect_timeout_s", "float", 5.0, "s", "how long to wait for the agent at start",
-             min=0.01, allow_ref=False),
-        Port("reply_timeout_s", "float", 1.0, "s", "how long one cycle may wait for the agent's "
-             "reply before the driver gives up", min=0.001, allow_ref=False),
-        Port("stop_action", "str", "brake", "", "how a motor stops at speed 0 and on stop_all",
-             choices=("brake", "hold", "coast"), allow_ref=False),
-        _port("left_motor", "outA", MOTOR_PORTS, "left drive motor (large)"),
-        _port("right_motor", "outD", MOTOR_PORTS, "right drive motor (large)"),
-        _port("m1", "outB", MOTOR_PORTS, "launcher loading/firing motor (medium)"),
-        _port("m2", "outC", MOTOR_PORTS, "launcher cocking motor (medium)"),
-        _port("ultrasonic", "in1", SENSOR_PORTS, "front ultrasonic sensor"),
-        _port("colour_left", "in2", SENSOR_PORTS, "left colour sensor"),
-        _port("colour_right", "in3", SENSOR_PORTS, "right colour sensor"),
-        Port("reversed_motors", "list", [], "", "motors mounted so that positive speed turns "
-             "them backwards (left, right, m1, m2): command and tachometer are negated",
-             allow_ref=False),
-        Port("fake_sysfs", "str", "", "", "local only: path of a fake ev3dev sysfs tree of your own "
+    SETTINGS = (
+        Setting("connection", "str", "agent", "", "local: ev3dev2 in this process; agent: "
+             "brick_agent.py over TCP", choices=("local", "agent")),
+        Setting("agent_host", "str", "ev3dev.local", "", "host name or address of the brick agent"),
+        Setting("agent_port", "int", DEFAULT_PORT, "", "TCP port of the brick agent", min=1,
+             max=65535),
+        Setting("connect_timeout_s", "float", 5.0, "s", "how long to wait for the agent at start",
+             min=0.01),
+        Setting("reply_timeout_s", "float", 1.0, "s", "how long one cycle may wait for the agent's "
+             "reply before the driver gives up", min=0.001),
+        Setting("stop_action", "str", "brake", "", "how a motor stops at speed 0 and on stop_all",
+             choices=("brake", "hold", "coast")),
+        _device_setting("left_motor", "outA", MOTOR_PORTS, "left drive motor (large)"),
+        _device_setting("right_motor", "outD", MOTOR_PORTS, "right drive motor (large)"),
+        _device_setting("m1", "outB", MOTOR_PORTS, "launcher loading/firing motor (medium)"),
+        _device_setting("m2", "outC", MOTOR_PORTS, "launcher cocking motor (medium)"),
+        _device_setting("ultrasonic", "in1", SENSOR_PORTS, "front ultrasonic sensor"),
+        _device_setting("colour_left", "in2", SENSOR_PORTS, "left colour sensor"),
+        _device_setting("colour_right", "in3", SENSOR_PORTS, "right colour sensor"),
+        Setting("reversed_motors", "list", [], "", "motors mounted so that positive speed turns "
+             "them backwards (left, right, m1, m2): command and tachometer are negated"),
+        Setting("fake_sysfs", "str", "", "", "local only: path of a fake ev3dev sysfs tree of your own "
              "to use instead of /sys/class (tests; istallion sim --fake-sysfs builds its own, see "
-             "sim_tree)", allow_ref=False),
+             "sim_tree)"),
         # -- only under `istallion sim --fake-sysfs` (ignored on a robot) --
-        Port("sim_agent", "str", "spawn", "", "istallion sim --fake-sysfs with connection agent: "
+        Setting("sim_agent", "str", "spawn", "", "istallion sim --fake-sysfs with connection agent: "
              "spawn starts brick_agent.py on 127.0.0.1 against the simulated tree; connect uses an "
              "agent already running at agent_host:agent_port with --fake-sysfs on sim_tree",
-             choices=("spawn", "connect"), allow_ref=False),
-        Port("sim_tree", "str", "", "", "istallion sim --fake-sysfs: directory (new or empty) where "
-             "the simulated sysfs tree is built and kept; \"\" = a temporary one, removed at the end",
-             allow_ref=False),
-        Port("sim_wiring", "dict", {}, "", "istallion sim --fake-sysfs: what the simulated brick has "
+             choices=("spawn", "connect")),
+        Setting("sim_tree", "str", "", "", "istallion sim --fake-sysfs: directory (new or empty) where "
+             "the simulated sysfs tree is built and kept; \"\" = a temporary one, removed at the end"),
+        Setting("sim_wiring", "dict", {}, "", "istallion sim --fake-sysfs: what the simulated brick has "
              "at a port where it differs from the port map, port -> device role, e.g. "
-             "{in1: colour_left} (\"\" = nothing plugged in); to try the start-up check",
-             allow_ref=False),
+             "{in1: colour_left} (\"\" = nothing plugged in); to try the start-up check"),
     )
 
     def __init__(self, **settings):
         try:
-            settings = validate_values(self.PORTS, settings, "driver ev3")
+            settings = validate_values(self.SETTINGS, settings, "driver ev3")
         except PortError as exc:
             raise DriverError(str(exc)) from None
         bad = [m for m in settings["reversed_motors"] if m not in MOTOR_ROLES]
@@ -120,9 +117,9 @@ class Ev3Driver(Driver):
                               "start brick_agent.py with --fake-sysfs PATH")
         _check_wiring(settings["sim_wiring"])
         super().__init__(**settings)
-        self.ports = {role: settings[name] for name, role in PORT_SETTINGS.items()}
+        self.ports = {role: settings[name] for name, role in DEVICE_SETTINGS.items()}   # role -> EV3 port
         # against a simulated world (istallion sim --fake-sysfs)
-        self._world = None
+        self._world: SimulatedWorld | None = None
         self._fake: FakeSysfs | None = None
         self._temp_dir: str | None = None            # ours to remove at close
         self._agent_proc: subprocess.Popen | None = None
@@ -147,7 +144,7 @@ class Ev3Driver(Driver):
         return self._fake.root if self._fake is not None else None
 
     # -- against a simulated world -------------------------------------------------
-    def attach_simulated_world(self, world) -> None:
+    def attach_simulated_world(self, world: SimulatedWorld) -> None:
         """Build the fake sysfs tree the world writes; start() then opens it
         (local) or serves it through a brick agent on loopback (agent)."""
         if world is None:
@@ -336,8 +333,8 @@ class Ev3Driver(Driver):
 
     def _to_frame(self, reading: dict) -> SensorFrame:
         # the brick's clock; against a simulated world the brick lives on the world's
-        t = getattr(self._world, "time", None) if self._world is not None else None
-        return SensorFrame(t=float(reading["t"] if t is None else t),
+        t = reading["t"] if self._world is None else self._world.time
+        return SensorFrame(t=float(t),
                            tacho_deg={m: int(v) for m, v in reading["tacho"].items()},
                            ultrasonic_cm=reading.get("ultrasonic_cm"),
                            colour={side: float(v) for side, v in reading["colour"].items()})

@@ -31,16 +31,16 @@ Not modelled: ramps, regulation dynamics, run-timed/run-to-*/run-direct
 (recorded in `errors` and treated as stop), ambient light and raw colour
 modes (read 0). All stop actions stop the world's motor at once.
 
-The world is the simulator's interface:
-    set_motor_speed(motor, dps), step(dt), tacho_deg(motor) -> int,
-    ultrasonic_cm() -> int, colour(side) -> float, true_pose()
-with motor in left/right/m1/m2 and side in left/right.
+The world is what a simulator's driver offers (`simulated_world()`), seen
+through `SimulatedWorld`: the sim plugin's World has it, and so has
+fake_world.FakeWorld.
 """
 from __future__ import annotations
 
 import os
 import weakref
 from dataclasses import dataclass, field
+from typing import Protocol
 
 from .brick_agent import (COLOUR, DEFAULT_PORTS, LARGE_MOTOR, MEDIUM_MOTOR, MOTOR_ROLES,
                           ULTRASONIC)
@@ -65,11 +65,33 @@ DRIVER_FOR_ROLE = {"left": LARGE_MOTOR, "right": LARGE_MOTOR, "m1": MEDIUM_MOTOR
                    "colour_right": COLOUR}
 
 
+class SimulatedWorld(Protocol):
+    """What the fake tree and the ev3 driver use of a simulated world; motor
+    is left/right/m1/m2, side is left/right."""
+
+    time: float     # the world's clock, s
+
+    def set_motor_speed(self, motor: str, dps: float) -> None:
+        """Command a motor's shaft speed, °/s."""
+
+    def step(self, dt: float) -> None:
+        """Advance the world by dt seconds."""
+
+    def tacho_deg(self, motor: str) -> int:
+        """Whole degrees the motor's shaft has turned."""
+
+    def ultrasonic_cm(self) -> int:
+        """The front ultrasonic's distance, cm."""
+
+    def colour(self, side: str) -> float:
+        """A colour sensor's reflected light, 0-100."""
+
+
 def _clamp(value: float, low: int, high: int) -> int:
     return int(max(low, min(high, round(value))))
 
 
-def _us_values(mode: str, world) -> list[int]:
+def _us_values(mode: str, world: SimulatedWorld) -> list[int]:
     cm = world.ultrasonic_cm()
     if mode in ("US-DIST-CM", "US-SI-CM", "US-DC-CM"):
         return [_clamp(cm * 10, 0, US_RAW_MAX)]
@@ -78,7 +100,7 @@ def _us_values(mode: str, world) -> list[int]:
     return [0]  # US-LISTEN: no other sensor heard
 
 
-def _colour_values(mode: str, world, side: str) -> list[int]:
+def _colour_values(mode: str, world: SimulatedWorld, side: str) -> list[int]:
     reflect = world.colour(side)
     if mode == "COL-REFLECT":
         return [_clamp(reflect, 0, 100)]
@@ -234,7 +256,7 @@ class FakeSysfs:
 
     root: str
     layout: dict = field(default_factory=lambda: dict(DEFAULT_LAYOUT))
-    world: object | None = None
+    world: SimulatedWorld | None = None
     errors: list = field(default_factory=list)   # what a real kernel would have refused
 
     def __post_init__(self):
@@ -338,9 +360,6 @@ class FakeSysfs:
         sensor.mode = mode
         self._files.write(os.path.join(sensor.path, "mode"), _rw_text(mode), always=True)
 
-    def motor_running(self, port: str) -> bool:
-        return self.motors[port].running
-
     def close(self) -> None:
         """Close the attribute files this object keeps open (the tree stays)."""
         self._files.close()
@@ -359,7 +378,7 @@ class FakeSysfs:
     def _error(self, text: str) -> None:
         self.errors.append(text)
 
-    def apply(self, world) -> None:
+    def apply(self, world: SimulatedWorld) -> None:
         """Take every write ev3dev2 made and set the world's motor speeds."""
         for m in self.motors.values():
             self._apply_motor(m)
@@ -378,12 +397,18 @@ class FakeSysfs:
                 self._settle_rw(s.path, "poll_ms", written)
 
     def _apply_motor(self, m: _Motor) -> None:
+        """Take one motor's writes, in the kernel's order: settings, then the command."""
         for name in ("duty_cycle_sp", "position_sp", "ramp_up_sp", "ramp_down_sp", "time_sp",
                      "hold_pid/Kp", "hold_pid/Ki", "hold_pid/Kd",
                      "speed_pid/Kp", "speed_pid/Ki", "speed_pid/Kd"):
             written = self._take_write(m.path, name)
             if written is not None:
                 self._settle_rw(m.path, name, written)
+        self._take_speed_and_stop_action(m)
+        self._take_polarity_and_position(m)
+        self._take_command(m)
+
+    def _take_speed_and_stop_action(self, m: _Motor) -> None:
         written = self._take_write(m.path, "speed_sp")
         if written is not None:
             try:
@@ -401,6 +426,8 @@ class FakeSysfs:
             else:
                 self._error(f"{m.port}: invalid stop_action {written!r}")
             self._settle_rw(m.path, "stop_action", m.stop_action)
+
+    def _take_polarity_and_position(self, m: _Motor) -> None:
         written = self._take_write(m.path, "polarity")
         if written is not None:
             if written in ("normal", "inversed"):
@@ -419,6 +446,8 @@ class FakeSysfs:
                 self._set_position(m, int(written))
             except ValueError:
                 self._error(f"{m.port}: invalid position {written!r}")
+
+    def _take_command(self, m: _Motor) -> None:
         command_path = os.path.join(m.path, "command")
         content = self._files.read(command_path)
         command = decode_command(content)
@@ -446,7 +475,7 @@ class FakeSysfs:
         m.last_position = position
         self._settle_rw(m.path, "position", position)
 
-    def publish(self, world, dt: float) -> None:
+    def publish(self, world: SimulatedWorld, dt: float) -> None:
         """Write the world's tachometers, motor state and sensor values."""
         for m in self.motors.values():
             counts = world.tacho_deg(m.device.source) * COUNT_PER_ROT // 360
@@ -475,7 +504,7 @@ class FakeSysfs:
             for n, value in enumerate(values):
                 self._files.write(os.path.join(s.path, f"value{n}"), _ro_text(value))
 
-    def sync(self, world, dt: float) -> None:
+    def sync(self, world: SimulatedWorld, dt: float) -> None:
         """One kernel tick: take ev3dev2's writes, step the world by dt, publish."""
         self.apply(world)
         world.step(dt)

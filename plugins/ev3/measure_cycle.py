@@ -19,7 +19,7 @@ import sys
 import time
 
 from .driver import Ev3Driver
-from .tests.fake_world import FakeWorld
+from .fake_world import FakeWorld
 
 
 def time_cycles(connection: str, n: int, period_s: float = 0.02) -> dict[str, list[float]]:

@@ -1,6 +1,6 @@
 """The `sim` driver: the control loop's robot, played by a pymunk World.
 
-The driver owns the simulated clock (SIMULATED = True): the loop calls
+The driver owns the simulated clock (a SimulatedDriver): the loop calls
 `advance(dt)` once per control cycle. Its settings are the field file, the
 seed and every SimModel setting (see world.py for the model).
 """
@@ -9,12 +9,9 @@ from __future__ import annotations
 import dataclasses
 import os
 from pathlib import Path
+from typing import ClassVar
 
-from executive import MOTORS, Driver
-from executive import DriverError
-from executive.geometry import Pose
-from executive import Port, validate_values
-from executive import Geometry, SensorFrame
+from executive import MOTORS, DriverError, Geometry, Pose, SensorFrame, Setting, SimulatedDriver, validate_values
 
 from .field import Field, load_field
 from .model import SimModel
@@ -23,14 +20,14 @@ REPO_ROOT = Path(__file__).resolve().parents[2]
 DEFAULT_FIELD = "missions/fields/default.yaml"
 
 
-def _model_ports() -> tuple[Port, ...]:
-    """One port per SimModel setting, with its default, unit and description."""
-    ports = []
+def _model_settings() -> tuple[Setting, ...]:
+    """One setting per SimModel field, with its default, unit and description."""
+    settings = []
     for f in dataclasses.fields(SimModel):
         meta = f.metadata
-        ports.append(Port(f.name, f.type, f.default, meta.get("unit", ""), meta.get("description", ""),
-                          min=meta.get("min"), max=meta.get("max"), allow_ref=False))
-    return tuple(ports)
+        settings.append(Setting(f.name, f.type, f.default, meta.get("unit", ""), meta.get("description", ""),
+                                min=meta.get("min"), max=meta.get("max")))
+    return tuple(settings)
 
 
 def resolve_field_path(path: str) -> str:
@@ -43,27 +40,23 @@ def resolve_field_path(path: str) -> str:
     return str(in_repo) if in_repo.exists() else str(p)
 
 
-class SimDriver(Driver):
-    ROLE = "driver"
+class SimDriver(SimulatedDriver):
     NAME = "sim"
     DESCRIPTION = "pymunk simulation of the field and the robot (motors, ultrasonic, colour, launcher)"
-    SIMULATED = True
     # what a sweep trial changes beside the seed
-    SWEEP_SETTINGS = {"randomize": True}
-    PORTS = (
-        Port("field", "str", DEFAULT_FIELD, "", "field file (missions/fields/*.yaml); a relative path is "
-             "looked up in the working directory, then in the repository", allow_ref=False),
-        Port("seed", "int", 1, "", "seed of every random draw of the world (start pose, noise, slip, shots)",
-             allow_ref=False),
-        Port("view", "bool", False, "", "open a live window (pygame) while the run goes", allow_ref=False),
-        Port("randomize", "bool", False, "", "draw a random competition layout from the seed (start corner, "
-             "target, launch point, obstacles) on the field's size; what sweeps do", allow_ref=False),
-        Port("random_obstacles", "int", 2, "", "obstacles in a random layout (the difficulty)", min=0, max=12,
-             allow_ref=False),
-    ) + _model_ports()
+    SWEEP_SETTINGS: ClassVar[dict] = {"randomize": True}
+    SETTINGS = (
+        Setting("field", "str", DEFAULT_FIELD, "", "field file (missions/fields/*.yaml); a relative path is "
+             "looked up in the working directory, then in the repository"),
+        Setting("seed", "int", 1, "", "seed of every random draw of the world (start pose, noise, slip, shots)"),
+        Setting("view", "bool", False, "", "open a live window (pygame) while the run goes"),
+        Setting("randomize", "bool", False, "", "draw a random competition layout from the seed (start corner, "
+             "target, launch point, obstacles) on the field's size; what sweeps do"),
+        Setting("random_obstacles", "int", 2, "", "obstacles in a random layout (the difficulty)", min=0, max=12),
+    ) + _model_settings()
 
     def __init__(self, **settings):
-        super().__init__(**validate_values(self.PORTS, settings, "driver sim"))
+        super().__init__(**validate_values(self.SETTINGS, settings, "driver sim"))
         self.geometry = Geometry()
         self.field: Field | None = None
         self.world = None  # the pymunk World, made at start()
@@ -130,6 +123,7 @@ class SimDriver(Driver):
                 self.world.set_motor_speed(motor, 0.0)
 
     def true_pose(self) -> Pose | None:
+        """Ground truth; None before start() (a run that failed to start)."""
         return self.world.true_pose() if self.world is not None else None
 
     def simulated_world(self):
@@ -176,5 +170,5 @@ class SimDriver(Driver):
         self.world = None
 
     def close(self) -> None:
-        if getattr(self, "view", None) is not None:
+        if self.view is not None:
             self.view.close()

@@ -42,10 +42,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from executive import SourceError, SourceErrors
-from executive.geometry import Pose, TILE_CM, corner_transform, wrap360
-from executive import Port, check_mapping, did_you_mean
-from executive import Where, load_file, plain, where_item, where_key, where_of, where_value
+from executive import (TILE_CM, Pose, Setting, SourceError, SourceErrors, Where, check_mapping, corner_transform,
+                       did_you_mean, load_file, plain, where_item, where_key, where_of, where_value, wrap360)
 
 # The diagonal fractions a random start is drawn between (of one tile).
 START_DIAGONAL_LO = 0.3
@@ -116,13 +114,6 @@ class Field:
     def height_cm(self) -> float:
         return self.size_tiles[1] * self.tile_cm
 
-    def gridlines_x_cm(self) -> tuple[float, ...]:
-        """Positions of the vertical gridlines (x = k*T, k = 1..nx-1)."""
-        return tuple(k * self.tile_cm for k in range(1, self.size_tiles[0]))
-
-    def gridlines_y_cm(self) -> tuple[float, ...]:
-        return tuple(k * self.tile_cm for k in range(1, self.size_tiles[1]))
-
 
 def draw_start_pose(field: Field, rng, clearance_cm: float = 0.0) -> Pose:
     """The robot's true start pose, drawn with `rng` (a numpy Generator).
@@ -148,49 +139,47 @@ def draw_start_pose(field: Field, rng, clearance_cm: float = 0.0) -> Pose:
 
 # --- loading and checking -------------------------------------------------
 
-TOP_PORTS = (
-    Port("field", "dict", description="the field (see plugins/sim/README.md)", allow_ref=False),
-    Port("description", "str", "", description="free text", allow_ref=False),
+TOP_SETTINGS = (
+    Setting("field", "dict", description="the field (see plugins/sim/README.md)"),
+    Setting("description", "str", "", description="free text"),
 )
 
-FIELD_PORTS = (
-    Port("size_tiles", "list", [12, 12], "tiles", "field size [nx, ny], whole tiles", allow_ref=False),
-    Port("tile_cm", "float", TILE_CM, "cm", "tile side T", allow_ref=False),
-    Port("gridline_width_cm", "float", 1.0, "cm", "width of the dark gridlines", min=0.0, allow_ref=False),
-    Port("start_corner", "int", 0, "", "0 lower-left, 1 lower-right, 2 upper-right, 3 upper-left",
-         min=0, max=3, allow_ref=False),
-    Port("start", "dict", {}, "", "{random: true, error_cm} or {pose: [x, y, theta], error_cm}",
-         allow_ref=False),
-    Port("obstacles", "list", [], "", "list of {box: ...} / {cylinder: ...}", allow_ref=False),
-    Port("targets", "list", [], "", "list of {center, radius_cm}", allow_ref=False),
-    Port("launch_point", "point", None, "tiles", "the launch point the instructions give for this field",
-         allow_ref=False),
+FIELD_SETTINGS = (
+    Setting("size_tiles", "list", [12, 12], "tiles", "field size [nx, ny], whole tiles"),
+    Setting("tile_cm", "float", TILE_CM, "cm", "tile side T"),
+    Setting("gridline_width_cm", "float", 1.0, "cm", "width of the dark gridlines", min=0.0),
+    Setting("start_corner", "int", 0, "", "0 lower-left, 1 lower-right, 2 upper-right, 3 upper-left",
+            min=0, max=3),
+    Setting("start", "dict", {}, "", "{random: true, error_cm} or {pose: [x, y, theta], error_cm}"),
+    Setting("obstacles", "list", [], "", "list of {box: ...} / {cylinder: ...}"),
+    Setting("targets", "list", [], "", "list of {center, radius_cm}"),
+    Setting("launch_point", "point", None, "tiles", "the launch point the instructions give for this field"),
 )
 
-START_PORTS = (
-    Port("random", "bool", None, "", "random pose on the start corner tile's diagonal", allow_ref=False),
-    Port("pose", "list", None, "tiles, tiles, deg", "[x, y, theta]: a given start pose", allow_ref=False),
-    Port("error_cm", "float", None, "cm", "σ of the placement error on x and y "
-         f"(default {DEFAULT_RANDOM_ERROR_CM} with random, 0 with pose)", min=0.0, allow_ref=False),
+START_SETTINGS = (
+    Setting("random", "bool", None, "", "random pose on the start corner tile's diagonal"),
+    Setting("pose", "list", None, "tiles, tiles, deg", "[x, y, theta]: a given start pose"),
+    Setting("error_cm", "float", None, "cm", "σ of the placement error on x and y "
+            f"(default {DEFAULT_RANDOM_ERROR_CM} with random, 0 with pose)", min=0.0),
 )
 
-BOX_PORTS = (
-    Port("center", "point", unit="tiles", description="box centre", allow_ref=False),
-    Port("size_cm", "list", unit="cm", description="[along x, along y]", allow_ref=False),
-    Port("angle_deg", "float", 0.0, "deg", "turn, clockwise positive", allow_ref=False),
+BOX_SETTINGS = (
+    Setting("center", "point", unit="tiles", description="box centre"),
+    Setting("size_cm", "list", unit="cm", description="[along x, along y]"),
+    Setting("angle_deg", "float", 0.0, "deg", "turn, clockwise positive"),
 )
 
-CYLINDER_PORTS = (
-    Port("center", "point", unit="tiles", description="cylinder centre", allow_ref=False),
-    Port("radius_cm", "float", unit="cm", description="radius", allow_ref=False),
+CYLINDER_SETTINGS = (
+    Setting("center", "point", unit="tiles", description="cylinder centre"),
+    Setting("radius_cm", "float", unit="cm", description="radius"),
 )
 
-TARGET_PORTS = (
-    Port("center", "point", unit="tiles", description="target centre", allow_ref=False),
-    Port("radius_cm", "float", 15.0, "cm", "a ball landing within this distance is a hit", allow_ref=False),
+TARGET_SETTINGS = (
+    Setting("center", "point", unit="tiles", description="target centre"),
+    Setting("radius_cm", "float", 15.0, "cm", "a ball landing within this distance is a hit"),
 )
 
-OBSTACLE_KINDS = {"box": BOX_PORTS, "cylinder": CYLINDER_PORTS}
+OBSTACLE_KINDS = {"box": BOX_SETTINGS, "cylinder": CYLINDER_SETTINGS}
 
 # Obstacles may touch the walls; this much overlap counts as touching.
 _TOUCH_CM = 1e-6
@@ -202,18 +191,34 @@ class _Checker:
     def __init__(self, path: str):
         self.path = path
         self.errors: list[SourceError] = []
+        self.size: tuple[int, int] | None = (12, 12)   # the field's size in tiles, None when invalid
 
     def err(self, where: Where, message: str) -> None:
         self.errors.append(where.error(message))
 
-    def mapping(self, node, ports, what: str, where: Where):
-        checked = check_mapping(node, ports, self.path, what, where=where)
+    def sorted_errors(self) -> list[SourceError]:
+        return sorted(self.errors, key=lambda e: (e.line, e.col))
+
+    def mapping(self, node, settings, what: str, where: Where):
+        checked = check_mapping(node, settings, self.path, what, where=where)
         self.errors.extend(checked.errors)
         return checked.values
 
     def positive(self, mapping, key: str, value, what: str) -> bool:
         if value is not None and value <= 0:
             self.err(where_value(mapping, key, self.path), f"{what}: '{key}' must be > 0, got {value}")
+            return False
+        return True
+
+    def inside(self, node, key: str, what: str, point) -> bool:
+        """A point in tiles strictly inside the field (when its size is known)."""
+        size = self.size
+        if size is None or point is None:
+            return True
+        x, y = point
+        if not (0.0 < x < size[0] and 0.0 < y < size[1]):
+            self.err(where_value(node, key, self.path),
+                     f"{what}: '{key}' {list(point)} is outside the field (0..{size[0]} x 0..{size[1]} tiles)")
             return False
         return True
 
@@ -253,122 +258,136 @@ def _show(value) -> str:
 
 def _parse(doc, path: str) -> tuple[Field | None, list[SourceError]]:
     ck = _Checker(path)
-    top = ck.mapping(doc, TOP_PORTS, "field file", where_of(doc, path))
+    top = ck.mapping(doc, TOP_SETTINGS, "field file", where_of(doc, path))
     if "field" not in top:          # not a mapping, or no usable 'field:' (reported)
-        return None, sorted(ck.errors, key=lambda e: (e.line, e.col))
+        return None, ck.sorted_errors()
     fnode = doc["field"]
-    f = ck.mapping(fnode, FIELD_PORTS, "field", where_value(doc, "field", path))
+    f = ck.mapping(fnode, FIELD_SETTINGS, "field", where_value(doc, "field", path))
+    tile, width = _grid(ck, fnode, f)
+    corner = f.get("start_corner", 0)
+    start_random, start_pose, start_error = _start(ck, fnode, f)
+    obstacles = _obstacles(ck, fnode, f, tile, corner, start_random)
+    targets = _targets(ck, fnode, f, tile)
+    launch = f.get("launch_point")
+    if launch is not None and not ck.inside(fnode, "launch_point", "field", launch):
+        launch = None
 
-    size = (12, 12)
+    if ck.errors:
+        return None, ck.sorted_errors()
+    return Field(path=path, launch_point_tiles=launch, size_tiles=ck.size, tile_cm=tile, gridline_width_cm=width,
+                 start_corner=corner, start_random=start_random,
+                 start_pose_tiles=None if start_random else start_pose,
+                 start_error_cm=start_error, obstacles=tuple(obstacles), targets=tuple(targets),
+                 description=top.get("description", "")), []
+
+
+def _grid(ck: _Checker, fnode, f: dict) -> tuple[float | None, float]:
+    """The field's size (into ck.size), tile side and gridline width."""
     if "size_tiles" in fnode and "size_tiles" in f:
-        size = ck.numbers(fnode, "size_tiles", 2, "field", integer=True, positive=True)
+        ck.size = ck.numbers(fnode, "size_tiles", 2, "field", integer=True, positive=True)
     tile = f.get("tile_cm", TILE_CM)
     if "tile_cm" in fnode and "tile_cm" in f and not ck.positive(fnode, "tile_cm", tile, "field"):
         tile = None
     width = f.get("gridline_width_cm", 1.0)
     if tile and "gridline_width_cm" in f and width >= tile:
-        ck.err(where_value(fnode, "gridline_width_cm", path),
+        ck.err(where_value(fnode, "gridline_width_cm", ck.path),
                f"field: 'gridline_width_cm' must be smaller than the tile ({tile} cm), got {width}")
-    corner = f.get("start_corner", 0)
+    return tile, width
 
-    def inside(node, key: str, what: str, point) -> bool:
-        """A point in tiles strictly inside the field (when its size is known)."""
-        if size is None or point is None:
-            return True
-        x, y = point
-        if not (0.0 < x < size[0] and 0.0 < y < size[1]):
-            ck.err(where_value(node, key, path),
-                   f"{what}: '{key}' {list(point)} is outside the field (0..{size[0]} x 0..{size[1]} tiles)")
-            return False
-        return True
 
-    # start ---------------------------------------------------------------
+def _start(ck: _Checker, fnode, f: dict) -> tuple[bool, tuple | None, float]:
+    """field.start: (random, pose in tiles or None, placement error cm)."""
     start_random, start_pose, start_error = True, None, DEFAULT_RANDOM_ERROR_CM
     snode = fnode.get("start") if "start" in f else None
-    if snode is not None:
-        s = ck.mapping(snode, START_PORTS, "field.start", where_value(fnode, "start", path))
-        if "pose" in snode and "pose" in s:
-            start_pose = ck.numbers(snode, "pose", 3, "field.start")
-            if start_pose is not None:
-                inside(snode, "pose", "field.start", start_pose[:2])
-        if s.get("random") is True and "pose" in snode:
-            ck.err(where_key(snode, "random", path),
-                   "field.start: give either 'random: true' or 'pose', not both")
-        elif s.get("random") is False and "pose" not in snode:
-            ck.err(where_value(snode, "random", path),
-                   "field.start: 'random: false' needs a 'pose: [x, y, theta]'")
-        start_random = "pose" not in snode
-        default_error = DEFAULT_RANDOM_ERROR_CM if start_random else 0.0
-        start_error = s.get("error_cm") if s.get("error_cm") is not None else default_error
+    if snode is None:
+        return start_random, start_pose, start_error
+    path = ck.path
+    s = ck.mapping(snode, START_SETTINGS, "field.start", where_value(fnode, "start", path))
+    if "pose" in snode and "pose" in s:
+        start_pose = ck.numbers(snode, "pose", 3, "field.start")
+        if start_pose is not None:
+            ck.inside(snode, "pose", "field.start", start_pose[:2])
+    if s.get("random") is True and "pose" in snode:
+        ck.err(where_key(snode, "random", path),
+               "field.start: give either 'random: true' or 'pose', not both")
+    elif s.get("random") is False and "pose" not in snode:
+        ck.err(where_value(snode, "random", path),
+               "field.start: 'random: false' needs a 'pose: [x, y, theta]'")
+    start_random = "pose" not in snode
+    default_error = DEFAULT_RANDOM_ERROR_CM if start_random else 0.0
+    start_error = s.get("error_cm") if s.get("error_cm") is not None else default_error
+    return start_random, start_pose, start_error
 
-    # obstacles -----------------------------------------------------------
-    obstacles = []
+
+def _obstacles(ck: _Checker, fnode, f: dict, tile, corner: int, start_random: bool) -> list:
     onode = fnode.get("obstacles") if "obstacles" in f else None
+    obstacles = []
     for i, item in enumerate(onode or []):
-        iw = where_item(onode, i, path)
-        what = f"field.obstacles[{i}]"
-        if not isinstance(item, dict) or len(item) != 1:
-            ck.err(iw, f"{what}: must be one of {{box: ...}} or {{cylinder: ...}}, got {_show(plain(item))}")
-            continue
-        kind = next(iter(item))
-        if kind not in OBSTACLE_KINDS:
-            ck.err(where_key(item, kind, path), f"{what}: unknown obstacle '{kind}'"
-                   f"{did_you_mean(str(kind), OBSTACLE_KINDS)} (known: box, cylinder)")
-            continue
-        body = item[kind]
-        before = len(ck.errors)
-        v = ck.mapping(body, OBSTACLE_KINDS[kind], f"{what}.{kind}", where_value(item, kind, path))
-        if len(ck.errors) > before or not isinstance(body, dict):
-            continue
-        center = v["center"]
-        where_kind = where_key(item, kind, path)
-        if kind == "box":
-            dims = ck.numbers(body, "size_cm", 2, f"{what}.box", positive=True)
-        else:
-            dims = v["radius_cm"] if ck.positive(body, "radius_cm", v["radius_cm"], f"{what}.cylinder") else None
-        if not inside(body, "center", f"{what}.{kind}", center) or dims is None or tile is None:
-            continue
-        ccm = (center[0] * tile, center[1] * tile)
-        ob = Box(center, ccm, dims, v["angle_deg"]) if kind == "box" else Cylinder(center, ccm, dims)
-        if size is not None:
-            x0, y0, x1, y1 = ob.extent_cm()
-            if (x0 < -_TOUCH_CM or y0 < -_TOUCH_CM or x1 > size[0] * tile + _TOUCH_CM
-                    or y1 > size[1] * tile + _TOUCH_CM):
-                ck.err(where_kind, f"{what}: the {kind} reaches outside the field walls")
-                continue
-            if start_random and _overlaps_start_tile(ob, corner, size, tile):
-                ck.err(where_kind, f"{what}: the {kind} overlaps the start corner tile of corner "
-                       f"{corner}, where the robot is placed")
-                continue
-        obstacles.append(ob)
+        ob = _obstacle(ck, onode, i, item, tile, corner, start_random)
+        if ob is not None:
+            obstacles.append(ob)
+    return obstacles
 
-    # targets ---------------------------------------------------------------
-    targets = []
+
+def _obstacle(ck: _Checker, onode, i: int, item, tile, corner: int, start_random: bool):
+    """One field.obstacles item: a Box or Cylinder, or None (its problems reported)."""
+    path = ck.path
+    what = f"field.obstacles[{i}]"
+    if not isinstance(item, dict) or len(item) != 1:
+        ck.err(where_item(onode, i, path),
+               f"{what}: must be one of {{box: ...}} or {{cylinder: ...}}, got {_show(plain(item))}")
+        return None
+    kind = next(iter(item))
+    if kind not in OBSTACLE_KINDS:
+        ck.err(where_key(item, kind, path), f"{what}: unknown obstacle '{kind}'"
+               f"{did_you_mean(str(kind), OBSTACLE_KINDS)} (known: box, cylinder)")
+        return None
+    body = item[kind]
+    before = len(ck.errors)
+    v = ck.mapping(body, OBSTACLE_KINDS[kind], f"{what}.{kind}", where_value(item, kind, path))
+    if len(ck.errors) > before or not isinstance(body, dict):
+        return None
+    center = v["center"]
+    if kind == "box":
+        dims = ck.numbers(body, "size_cm", 2, f"{what}.box", positive=True)
+    else:
+        dims = v["radius_cm"] if ck.positive(body, "radius_cm", v["radius_cm"], f"{what}.cylinder") else None
+    if not ck.inside(body, "center", f"{what}.{kind}", center) or dims is None or tile is None:
+        return None
+    ccm = (center[0] * tile, center[1] * tile)
+    ob = Box(center, ccm, dims, v["angle_deg"]) if kind == "box" else Cylinder(center, ccm, dims)
+    size = ck.size
+    if size is None:
+        return ob
+    where_kind = where_key(item, kind, path)
+    x0, y0, x1, y1 = ob.extent_cm()
+    if (x0 < -_TOUCH_CM or y0 < -_TOUCH_CM or x1 > size[0] * tile + _TOUCH_CM
+            or y1 > size[1] * tile + _TOUCH_CM):
+        ck.err(where_kind, f"{what}: the {kind} reaches outside the field walls")
+        return None
+    if start_random and _overlaps_start_tile(ob, corner, size, tile):
+        ck.err(where_kind, f"{what}: the {kind} overlaps the start corner tile of corner "
+               f"{corner}, where the robot is placed")
+        return None
+    return ob
+
+
+def _targets(ck: _Checker, fnode, f: dict, tile) -> list[Target]:
     tnode = fnode.get("targets") if "targets" in f else None
+    targets = []
     for i, item in enumerate(tnode or []):
         what = f"field.targets[{i}]"
         before = len(ck.errors)
-        v = ck.mapping(item, TARGET_PORTS, what, where_item(tnode, i, path))
+        v = ck.mapping(item, TARGET_SETTINGS, what, where_item(tnode, i, ck.path))
         if len(ck.errors) > before:
             continue
         if not ck.positive(item, "radius_cm", v["radius_cm"], what):
             continue
-        if not inside(item, "center", what, v["center"]) or tile is None:
+        if not ck.inside(item, "center", what, v["center"]) or tile is None:
             continue
         c = v["center"]
         targets.append(Target(c, (c[0] * tile, c[1] * tile), v["radius_cm"]))
-
-    launch = f.get("launch_point")
-    if launch is not None and not inside(fnode, "launch_point", "field", launch):
-        launch = None
-
-    if ck.errors:
-        return None, sorted(ck.errors, key=lambda e: (e.line, e.col))
-    return Field(path=path, launch_point_tiles=launch, size_tiles=size, tile_cm=tile, gridline_width_cm=width,
-                 start_corner=corner, start_random=start_random,
-                 start_pose_tiles=None if start_random else start_pose,
-                 start_error_cm=start_error, obstacles=tuple(obstacles), targets=tuple(targets),
-                 description=top.get("description", "")), []
+    return targets
 
 
 def _overlaps_start_tile(ob, corner: int, size, tile: float) -> bool:

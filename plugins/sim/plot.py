@@ -49,13 +49,20 @@ def _pose_marker(ax, row, colour, length: float, label: str | None, marker: str)
 
 def _draw_scene(ax, field: Field, history: dict, arrow_cm: float, legend: bool) -> None:
     """Everything on one axes; labels only when this axes feeds the legend."""
-    W, H, T = field.width_cm, field.height_cm, field.tile_cm
-    nx, ny = field.size_tiles
 
     def lab(text):
         return text if legend else None
 
-    # floor, start tile, gridlines, walls
+    _draw_floor(ax, field)
+    _draw_objects(ax, field, lab)
+    _draw_paths(ax, history, arrow_cm, lab)
+    _draw_shots(ax, history, lab)
+
+
+def _draw_floor(ax, field: Field) -> None:
+    """Floor, start tile, gridlines, walls and the corner names."""
+    W, H, T = field.width_cm, field.height_cm, field.tile_cm
+    nx, ny = field.size_tiles
     ax.add_patch(Rectangle((0, 0), W, H, facecolor="#fbfaf5", edgecolor="none", zorder=0))
     corner_xy = [(0, 0), (W, 0), (W, H), (0, H)]
     sx, sy = corner_xy[field.start_corner]
@@ -71,7 +78,9 @@ def _draw_scene(ax, field: Field, history: dict, arrow_cm: float, legend: bool) 
         ax.text(cx + ox * 0.27 * T, cy + oy * 0.27 * T, f"C{k}", ha="center", va="center",
                 fontsize=10, fontweight="bold", color="#666666", zorder=6, clip_on=True)
 
-    # obstacles and targets
+
+def _draw_objects(ax, field: Field, lab) -> None:
+    """Obstacles, targets and the launch point."""
     for ob in field.obstacles:
         patch = Polygon(ob.corners_cm(), closed=True) if isinstance(ob, Box) else Circle(ob.center_cm,
                                                                                           ob.radius_cm)
@@ -81,11 +90,13 @@ def _draw_scene(ax, field: Field, history: dict, arrow_cm: float, legend: bool) 
         ax.add_patch(Circle(tg.center_cm, tg.radius_cm, facecolor="#ffe3e3", edgecolor=COLLISION_COLOUR,
                             lw=1.8, zorder=2, label=lab("target") if i == 0 else None))
         ax.plot([tg.center_cm[0]], [tg.center_cm[1]], "+", color=COLLISION_COLOUR, ms=10, mew=1.5, zorder=2)
-    if getattr(field, "launch_point_tiles", None) is not None:
+    if field.launch_point_tiles is not None:
         lx, ly = (v * field.tile_cm for v in field.launch_point_tiles)
         ax.plot([lx], [ly], marker="*", color="#7b3fa0", ms=13, ls="none", zorder=3.5, label=lab("launch point"))
 
-    # paths and poses
+
+def _draw_paths(ax, history: dict, arrow_cm: float, lab) -> None:
+    """The true and estimated paths, the start pose and the end poses."""
     true_rows, est_rows = history.get("true") or [], history.get("est") or []
     if est_rows:
         ax.plot(*_xy(est_rows), color=EST_COLOUR, lw=1.8, ls=(0, (5, 3)), zorder=4, label=lab("estimated path"))
@@ -96,7 +107,9 @@ def _draw_scene(ax, field: Field, history: dict, arrow_cm: float, legend: bool) 
     if est_rows:
         _pose_marker(ax, est_rows[-1], EST_COLOUR, arrow_cm, lab("end (estimated)"), "D")
 
-    # shots and collisions
+
+def _draw_shots(ax, history: dict, lab) -> None:
+    """Shots (where each ball landed, hit or miss) and collisions."""
     hits = misses = 0
     for shot in history.get("shots") or []:
         (fx, fy), (lx, ly) = shot["from"], shot["landed"]

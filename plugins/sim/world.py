@@ -74,13 +74,19 @@ from functools import partial
 import numpy as np
 import pymunk
 
-from executive.geometry import Pose, advance, wrap360
-from executive import Geometry
+from executive import Geometry, Pose, advance, wrap360
 
 from .field import Box, Field, draw_start_pose
 from .model import SimModel
 
-try:  # the raw Chipmunk query (5x cheaper than Space.segment_query_first)
+# Deliberate fast path into pymunk's private Chipmunk bindings (the raw
+# segment query is 5x cheaper than Space.segment_query_first; direct velocity
+# calls skip pymunk's property wrappers). pymunk does not promise these names:
+# where a build lacks `_chipmunk_cffi`, `Space._space` or `Body._body`, the
+# classes below fall back to pymunk's public API, which gives the same
+# numbers (the same Chipmunk calls underneath; test_sensors and test_drive
+# compare the two paths).
+try:
     from pymunk._chipmunk_cffi import ffi as _ffi, lib as _lib
 except ImportError:  # pragma: no cover - other pymunk builds
     _ffi = _lib = None
@@ -126,7 +132,7 @@ class _RayCaster:
     def __init__(self, space: pymunk.Space):
         self.space = space
         self.filter = pymunk.ShapeFilter(categories=pymunk.ShapeFilter.ALL_CATEGORIES(), mask=_STATIC_CAT)
-        cp_space = getattr(space, "_space", None)
+        cp_space = getattr(space, "_space", None)   # pymunk-private handle: the fast path above
         self._raw = _lib is not None and cp_space is not None
         if self._raw:
             self._cp_space = cp_space
@@ -161,6 +167,7 @@ class _HotCalls:
     Space.step stays pymunk's own: it manages the callbacks and locking."""
 
     def __init__(self, body: pymunk.Body, tracks: list[pymunk.Body]):
+        # pymunk-private handles: the fast path described at the imports
         if _lib is not None and all(hasattr(b, "_body") for b in (body, *tracks)):
             cp = body._body
             self.angle = partial(_lib.cpBodyGetAngle, cp)

@@ -17,7 +17,7 @@ from plugins.ev3 import brick_agent
 from plugins.ev3.brick_agent import LineBuffer, encode_message
 from plugins.ev3.driver import Ev3Driver
 from plugins.ev3.fakesys import FakeDevice, FakeSysfs, layout_for_ports
-from plugins.ev3.tests.fake_world import FakeWorld
+from plugins.ev3.fake_world import FakeWorld
 
 AGENT = os.path.abspath(brick_agent.__file__)
 VENV_BIN = os.path.dirname(sys.executable)

@@ -13,7 +13,7 @@ import textwrap
 from plugins.ev3 import brick_agent
 from plugins.ev3.brick_agent import LineBuffer, encode_message
 from plugins.ev3.fakesys import FakeSysfs, layout_for_ports, pending_commands
-from plugins.ev3.tests.fake_world import FakeWorld
+from plugins.ev3.fake_world import FakeWorld
 
 # The agent, with a finalizer that sends SIGTERM to the agent itself right
 # after the devices are closed: the handler then runs inside __del__, and the

@@ -11,7 +11,7 @@ from ev3dev2.sensor.lego import ColorSensor, UltrasonicSensor  # noqa: E402
 
 from plugins.ev3.fakesys import (FakeDevice, FakeSysfs, decode_command,  # noqa: E402
                                  layout_for_ports)
-from plugins.ev3.tests.fake_world import FakeWorld  # noqa: E402
+from plugins.ev3.fake_world import FakeWorld  # noqa: E402
 
 
 @pytest.fixture

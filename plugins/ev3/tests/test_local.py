@@ -2,10 +2,10 @@
 import pytest
 
 from executive.errors import DriverError
-from plugins.ev3.devices import DeviceError, Ev3Devices
+from plugins.ev3.brick_agent import DeviceError, Ev3Devices
 from plugins.ev3.driver import Ev3Driver
 from plugins.ev3.fakesys import FakeDevice, FakeSysfs, layout_for_ports
-from plugins.ev3.tests.fake_world import FakeWorld
+from plugins.ev3.fake_world import FakeWorld
 
 
 def make(tmp_path, layout=None, world=None, **settings):

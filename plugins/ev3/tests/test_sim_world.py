@@ -13,7 +13,7 @@ import pytest
 from executive.errors import DriverError
 from plugins.ev3.driver import Ev3Driver
 from plugins.ev3.fakesys import pending_commands
-from plugins.ev3.tests.fake_world import FakeWorld
+from plugins.ev3.fake_world import FakeWorld
 
 
 def _gone(pid: int, timeout: float) -> bool:
@@ -79,7 +79,7 @@ def test_a_killed_simulation_leaves_no_agent_behind(tmp_path):
         import os, signal, sys
         sys.path.insert(0, sys.argv[1])
         from plugins.ev3.driver import Ev3Driver
-        from plugins.ev3.tests.fake_world import FakeWorld
+        from plugins.ev3.fake_world import FakeWorld
         d = Ev3Driver(connection="agent")
         d.attach_simulated_world(FakeWorld())
         d.start()
@@ -134,20 +134,13 @@ def test_advance_does_nothing_without_a_simulated_world(tmp_path):
 
 
 def test_frame_time_is_the_simulated_world_time_when_attached():
-    class TimedWorld(FakeWorld):
-        time = 0.0
-
-        def step(self, dt):
-            super().step(dt)
-            self.time += dt
-
-    world = TimedWorld()
+    world = FakeWorld()
     driver = Ev3Driver(connection="local")
     driver.attach_simulated_world(world)
     driver.start()
     try:
         for _ in range(25):
             driver.advance(0.02)
-        assert driver.read().t == pytest.approx(0.5)
+        assert world.time == pytest.approx(0.5) and driver.read().t == world.time
     finally:
         driver.close()

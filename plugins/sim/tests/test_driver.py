@@ -7,17 +7,18 @@ import pytest
 
 from executive.errors import DriverError, SourceErrors
 from executive.ports import PortError
+from executive import SimulatedDriver
 from executive.robot import Geometry, SensorFrame
 from plugins.sim.driver import SimDriver
 from plugins.sim.world import SimModel
 
 
-def test_ports_declare_every_model_setting():
-    ports = {p.name: p for p in SimDriver.PORTS}
+def test_settings_declare_every_model_setting():
+    settings = {s.name: s for s in SimDriver.SETTINGS}
     for f in dataclasses.fields(SimModel):
-        assert ports[f.name].default == f.default and ports[f.name].description
-    assert ports["seed"].default == 1 and ports["field"].default.endswith("default.yaml")
-    assert ports["us_period_s"].unit == "s" and ports["drive_max_dps"].unit == "deg/s"
+        assert settings[f.name].default == f.default and settings[f.name].description
+    assert settings["seed"].default == 1 and settings["field"].default.endswith("default.yaml")
+    assert settings["us_period_s"].unit == "s" and settings["drive_max_dps"].unit == "deg/s"
     with pytest.raises(PortError):
         SimDriver(slip_sigma=-1.0)
     with pytest.raises(PortError):
@@ -26,7 +27,7 @@ def test_ports_declare_every_model_setting():
 
 def test_loop_interface():
     d = SimDriver(seed=4, slip_sigma=0.0)
-    assert d.SIMULATED and d.ROLE == "driver" and d.NAME == "sim"
+    assert isinstance(d, SimulatedDriver) and d.ROLE == "driver" and d.NAME == "sim"
     assert d.true_pose() is None and d.drain_events() == []
     d.stop_all()                                      # safe before start
     d.start()

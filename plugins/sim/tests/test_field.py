@@ -90,7 +90,6 @@ field:
     assert (x1 - x0, y1 - y0) == (pytest.approx(10.0), pytest.approx(20.0))
     assert isinstance(cyl, Cylinder) and cyl.radius_cm == 6.0
     assert f.targets[0].radius_cm == 15.0 and f.targets[0].center_tiles == (6.0, 1.0)
-    assert f.gridlines_x_cm() == pytest.approx([k * T for k in range(1, 8)])
 
 
 def test_bad_field_reports_every_problem_where_it_is(tmp_path):

@@ -1,5 +1,7 @@
-"""A tiny stand-in for the simulator's world: motors integrate their speed,
-sensors return values the test sets."""
+"""A tiny stand-in for the simulator's world, for tests and measurements
+without pymunk: motors integrate their speed, sensors return values the
+caller sets. It offers what a fake sysfs tree and the ev3 driver use of a
+world (`fakesys.SimulatedWorld`)."""
 from __future__ import annotations
 
 import math
@@ -13,13 +15,13 @@ class FakeWorld:
         self.angle = {m: float((tacho or {}).get(m, 0)) for m in MOTORS}
         self.us = ultrasonic_cm
         self.colours = dict(colour or {"left": 50.0, "right": 50.0})
-        self.steps = 0
+        self.time = 0.0
 
     def set_motor_speed(self, motor: str, dps: float) -> None:
         self.speed[motor] = dps
 
     def step(self, dt: float) -> None:
-        self.steps += 1
+        self.time += dt
         for m in MOTORS:
             self.angle[m] += self.speed[m] * dt
 
@@ -31,6 +33,3 @@ class FakeWorld:
 
     def colour(self, side: str) -> float:
         return self.colours[side]
-
-    def true_pose(self):
-        return None
