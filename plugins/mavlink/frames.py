@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import math
 
-from executive.geometry import wrap360
+from executive import wrap360
 
 LOCAL_INT_SCALE = 1e4      # MISSION_ITEM_INT x/y in a local frame: metres * 1e4
 MAVPROXY_INT_SCALE = 1e7   # what MAVProxy 1.8 applies to every located command

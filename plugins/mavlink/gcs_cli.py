@@ -161,46 +161,7 @@ def _run(args, out) -> int:
             print(f"istallion gcs: no HEARTBEAT from system {args.system} on {args.url} in "
                   f"{args.timeout:g} s", file=sys.stderr)
             return EXIT_FAILED
-        a = args.action
-        if a in ("send", "run"):
-            params, items = instructions
-            done = gcs.send_instructions(params, items)
-            sets = ", ".join(f"{pid}={value:g}" for pid, value in done)
-            out.write(f"sent {args.file}: {len(done)} parameters{' (' + sets + ')' if sets else ''}, "
-                      f"{len(items)} mission items\n")
-            if a == "run":
-                gcs.start()
-                out.write("mission started\n")
-                return watch(gcs, out)
-        elif a == "start":
-            gcs.start()
-        elif a == "pause":
-            gcs.pause()
-        elif a == "continue":
-            gcs.resume()
-        elif a == "stop":
-            gcs.stop()
-        elif a == "estop":
-            gcs.estop()
-        elif a == "fire":
-            gcs.fire(args.count)
-        elif a == "watch":
-            return watch(gcs, out, until_end=not args.forever)
-        elif a == "params":
-            for name, value in gcs.fetch_params().items():
-                out.write(f"{name:<16} {value:g}\n")
-        elif a == "get":
-            out.write(f"{args.name.upper()} {gcs.get_param(args.name):g}\n")
-        elif a == "set":
-            out.write(f"{args.name.upper()} {gcs.set_param(args.name, args.value):g}\n")
-        elif a == "mission":
-            for seq, item in enumerate(gcs.download_mission()):
-                what = (f"waypoint ({item['point'][0]:g}, {item['point'][1]:g}) tiles"
-                        if item["kind"] == "waypoint" else f"fire {item['count']}")
-                out.write(f"{seq:3d} {what}\n")
-        if a not in ("params", "get", "set", "mission", "send"):
-            out.write(f"{a}: accepted\n")
-        return EXIT_OK
+        return _act(gcs, args, instructions, out)
     except GCSError as exc:
         print(f"istallion gcs: {args.action}: {exc}", file=sys.stderr)
         return EXIT_FAILED
@@ -208,6 +169,60 @@ def _run(args, out) -> int:
         raise BadInput(str(exc)) from None
     finally:
         gcs.close()
+
+
+def _act(gcs, args, instructions, out) -> int:
+    """One action on a connected ground station; its exit code."""
+    a = args.action
+    if a in ("send", "run"):
+        params, items = instructions
+        done = gcs.send_instructions(params, items)
+        sets = ", ".join(f"{pid}={value:g}" for pid, value in done)
+        out.write(f"sent {args.file}: {len(done)} parameters{' (' + sets + ')' if sets else ''}, "
+                  f"{len(items)} mission items\n")
+        if a == "send":
+            return EXIT_OK
+        gcs.start()
+        out.write("mission started\n")
+        return watch(gcs, out)
+    if a == "watch":
+        return watch(gcs, out, until_end=not args.forever)
+    if a in QUERIES:
+        QUERIES[a](gcs, args, out)
+        return EXIT_OK
+    COMMANDS[a](gcs, args)
+    out.write(f"{a}: accepted\n")
+    return EXIT_OK
+
+
+def _params(gcs, args, out) -> None:
+    for name, value in gcs.fetch_params().items():
+        out.write(f"{name:<16} {value:g}\n")
+
+
+def _mission(gcs, args, out) -> None:
+    for seq, item in enumerate(gcs.download_mission()):
+        what = (f"waypoint ({item['point'][0]:g}, {item['point'][1]:g}) tiles"
+                if item["kind"] == "waypoint" else f"fire {item['count']}")
+        out.write(f"{seq:3d} {what}\n")
+
+
+# actions that print what the robot answered
+QUERIES = {
+    "params": _params,
+    "get": lambda gcs, args, out: out.write(f"{args.name.upper()} {gcs.get_param(args.name):g}\n"),
+    "set": lambda gcs, args, out: out.write(f"{args.name.upper()} {gcs.set_param(args.name, args.value):g}\n"),
+    "mission": _mission,
+}
+# commands: "accepted" once the robot ACKed them
+COMMANDS = {
+    "start": lambda gcs, args: gcs.start(),
+    "pause": lambda gcs, args: gcs.pause(),
+    "continue": lambda gcs, args: gcs.resume(),
+    "stop": lambda gcs, args: gcs.stop(),
+    "estop": lambda gcs, args: gcs.estop(),
+    "fire": lambda gcs, args: gcs.fire(args.count),
+}
 
 
 def main(argv: list[str], out=None) -> int:

@@ -12,21 +12,17 @@ field y), and MAV_CMD_USER_1 (param1 = balls) for fire items.
 """
 from __future__ import annotations
 
-import os
 import time
 
-os.environ["MAVLINK20"] = "1"   # MAVLink 2 dialect before pymavlink loads one (see vehicle.py)
+from executive import TILE_CM
 
-from pymavlink import mavutil  # noqa: E402
-from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
-
-from executive.geometry import TILE_CM  # noqa: E402
-
-from . import frames  # noqa: E402
-from .bridge import instruction_params  # noqa: E402
-from .mission import ItemRejected, decode_item, encode_item, fire, waypoint  # noqa: E402
-from .params import float32  # noqa: E402
-from .vehicle import ARM_FORCE_MAGIC, MISSION_STATES  # noqa: E402
+from . import frames
+from .bridge import instruction_params
+from .commands import ARM_FORCE_MAGIC
+from .mission import ItemRejected, decode_item, encode_item, fire, waypoint
+from .params import float32
+from .telemetry import MISSION_STATES
+from .wire import mavlink, mavutil
 
 RESULT_NAMES = {k: v.name for k, v in mavlink.enums["MAV_RESULT"].items()}
 MISSION_RESULT_NAMES = {k: v.name for k, v in mavlink.enums["MAV_MISSION_RESULT"].items()}

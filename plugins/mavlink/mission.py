@@ -18,7 +18,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from executive.geometry import TILE_CM
+from executive import TILE_CM
 
 from . import frames
 
@@ -132,7 +132,6 @@ class MissionUpload:
     use_int: bool = True              # request with MISSION_REQUEST_INT
     received: dict = field(default_factory=dict)
     retries: int = 0                  # re-requests of the current item
-    total_retries: int = 0
     duplicates: int = 0
     _asked: int | None = None
     _deadline: float = 0.0
@@ -167,7 +166,6 @@ class MissionUpload:
         if self.retries >= self.max_retries:
             return self.FAILED, seq
         self.retries += 1
-        self.total_retries += 1
         self._deadline = now + self.timeout_s
         return self.REQUEST, seq
 

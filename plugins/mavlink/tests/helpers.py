@@ -6,7 +6,8 @@ import random
 import socket
 
 from plugins.mavlink.gcs_client import GroundStation
-from plugins.mavlink.vehicle import Vehicle, VehicleOptions, mavlink
+from plugins.mavlink.vehicle import Vehicle, VehicleOptions
+from plugins.mavlink.wire import mavlink
 
 DT = 0.01   # simulated seconds per step
 

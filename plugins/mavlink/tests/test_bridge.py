@@ -6,7 +6,7 @@ import pytest
 from executive.cli import main as istallion_main
 from plugins.mavlink.bridge import (Binding, bind_blackboard, from_param, instruction_params, param_ids,
                                     to_params)
-from plugins.mavlink.link import event_text
+from plugins.mavlink.statustext import event_text
 from plugins.mavlink.params import ParamTable
 
 from .runrig import MISSIONS

@@ -90,7 +90,7 @@ def test_gcs_says_so_when_no_vehicle_answers(capsys):
     ("parameters: [1, 2]\n", "'parameters' is a mapping"),
     ("items:\n  - walk: [1, 2]\n", "2:5: an item is 'waypoint: [x, y]' or 'fire: N'"),
     ("items:\n  - waypoint: 3\n", "2:15: 'waypoint' must be a point"),
-    ("colour: red\n", "1:1: unknown key 'colour'"),
+    ("colour: red\n", "1:1: unknown top-level key 'colour'"),
 ])
 def test_bad_instructions_files_are_one_line_errors(tmp_path, capsys, text, message):
     path = tmp_path / "bad.yaml"

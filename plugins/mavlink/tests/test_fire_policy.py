@@ -5,8 +5,8 @@ import logging
 import pytest
 
 from plugins.mavlink.gcs_client import CommandError
-from plugins.mavlink.link import UNSIGNED_FIRE, fire_refusal
-from plugins.mavlink.vehicle import mavlink
+from plugins.mavlink.fire_now import UNSIGNED_FIRE, fire_refusal
+from plugins.mavlink.wire import mavlink
 
 from .runrig import SimRun
 

@@ -5,7 +5,7 @@ import time
 import pytest
 
 from plugins.mavlink.gcs_client import CommandError
-from plugins.mavlink.vehicle import mavlink
+from plugins.mavlink.wire import mavlink
 
 from .runrig import SimRun, drive, wait_for
 

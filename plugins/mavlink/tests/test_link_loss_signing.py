@@ -6,7 +6,7 @@ import time
 import pytest
 
 from plugins.mavlink.gcs_client import GCSTimeout
-from plugins.mavlink.vehicle import mavlink
+from plugins.mavlink.wire import mavlink
 
 from .helpers import record_writes, send_raw
 from .runrig import SimRun, wait_for

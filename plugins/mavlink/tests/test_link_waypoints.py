@@ -9,7 +9,7 @@ import pytest
 from executive.geometry import TILE_CM
 from plugins.mavlink.gcs_client import ParamRejected
 from plugins.mavlink.mission import encode_item, fire, waypoint
-from plugins.mavlink.vehicle import mavlink
+from plugins.mavlink.wire import mavlink
 
 from .helpers import make_lossy, send_raw
 from .runrig import SimRun, drive

@@ -2,8 +2,6 @@
 import random
 import time
 
-import pytest
-
 from pymavlink.dialects.v20 import ardupilotmega
 
 from plugins.mavlink.vehicle import VehicleOptions

@@ -4,7 +4,9 @@ import math
 import pytest
 
 from executive.geometry import advance
-from plugins.mavlink.vehicle import MISSION_STATES, VehicleOptions, statustext_chunks
+from plugins.mavlink.statustext import statustext_chunks
+from plugins.mavlink.telemetry import MISSION_STATES
+from plugins.mavlink.vehicle import VehicleOptions
 
 from .helpers import Rig, mavlink, of_type
 

@@ -1,0 +1,121 @@
+"""COMMAND_LONG / COMMAND_INT on the vehicle: one handler per MAV_CMD (the
+table), COMMAND_ACK to the sender, a re-sent command ACKed without acting
+twice (README "Commands")."""
+from __future__ import annotations
+
+from .wire import mavlink
+
+ARM_FORCE_MAGIC = 21196          # COMPONENT_ARM_DISARM param2: force (here: emergency stop)
+CAPABILITIES = (mavlink.MAV_PROTOCOL_CAPABILITY_MISSION_FLOAT | mavlink.MAV_PROTOCOL_CAPABILITY_PARAM_FLOAT
+                | mavlink.MAV_PROTOCOL_CAPABILITY_MISSION_INT | mavlink.MAV_PROTOCOL_CAPABILITY_COMMAND_INT
+                | mavlink.MAV_PROTOCOL_CAPABILITY_MAVLINK2)
+ACCEPTED, DENIED = mavlink.MAV_RESULT_ACCEPTED, mavlink.MAV_RESULT_DENIED
+UNSUPPORTED = mavlink.MAV_RESULT_UNSUPPORTED
+
+
+class Commands:
+    """The command table and its de-duplication.
+
+    fire_refusal() and fire_check(count) say why a fire command is refused
+    (None: it goes ahead); missions is the vehicle's MissionProtocol."""
+
+    def __init__(self, conn, options, stats: dict, emit, statustext, missions, fire_refusal, fire_check):
+        self._conn = conn
+        self._options = options
+        self._stats = stats
+        self._emit = emit
+        self._statustext = statustext
+        self._missions = missions
+        self._fire_refusal = fire_refusal
+        self._fire_check = fire_check
+        self._last = None          # (key, result, time) of the last command, for de-duplication
+        self.table = {
+            mavlink.MAV_CMD_MISSION_START: self._mission_start,
+            mavlink.MAV_CMD_USER_1: self._fire_now,
+            mavlink.MAV_CMD_DO_SET_SERVO: self._fire_one,
+            mavlink.MAV_CMD_DO_PAUSE_CONTINUE: self._pause_continue,
+            mavlink.MAV_CMD_DO_FLIGHTTERMINATION: self._terminate,
+            mavlink.MAV_CMD_COMPONENT_ARM_DISARM: self._arm_disarm,
+            mavlink.MAV_CMD_DO_SET_MISSION_CURRENT: self._set_mission_current,
+            mavlink.MAV_CMD_REQUEST_MESSAGE: self._request_message,
+            mavlink.MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES: self._autopilot_version,
+        }
+
+    def on_command(self, msg, src, now) -> None:
+        if msg.get_type() == "COMMAND_LONG":
+            p = (msg.param1, msg.param2, msg.param3, msg.param4, msg.param5, msg.param6, msg.param7)
+            confirmation = msg.confirmation
+        else:
+            p = (msg.param1, msg.param2, msg.param3, msg.param4, msg.x, msg.y, msg.z)
+            confirmation = 0
+        key = (src, msg.command, p)
+        last = self._last
+        if confirmation > 0 and last is not None and last[0] == key and now - last[2] <= self._options.command_dedupe_s:
+            # a re-send because our ACK was lost: ACK again, act once
+            self._stats["commands_duplicate"] += 1
+            self._conn.mav.command_ack_send(msg.command, last[1], 0, 0, src[0], src[1])
+            return
+        self._stats["commands"] += 1
+        handler = self.table.get(msg.command)
+        result = handler(p) if handler is not None else UNSUPPORTED
+        if result == UNSUPPORTED:
+            self._stats["commands_unsupported"] += 1
+        self._last = (key, result, now)
+        self._conn.mav.command_ack_send(msg.command, result, 0, 0, src[0], src[1])
+
+    # ---- the handlers: params -> MAV_RESULT --------------------------------------
+
+    def _mission_start(self, p) -> int:
+        self._emit({"kind": "start", "first": int(p[0]), "last": int(p[1])})
+        return ACCEPTED
+
+    def _fire_now(self, p) -> int:
+        n = round(p[0])
+        if abs(p[0] - n) > 1e-6 or n < 0:
+            return DENIED
+        return self._fire(max(1, int(n)))
+
+    def _fire_one(self, p) -> int:
+        return self._fire(1)            # DO_SET_SERVO: one ball, servo and PWM ignored
+
+    def _fire(self, count: int) -> int:
+        why = self._fire_refusal() or self._fire_check(count)
+        if why:
+            self._statustext("warning", f"fire refused: {why}")
+            return DENIED
+        self._emit({"kind": "fire", "count": count})
+        return ACCEPTED
+
+    def _pause_continue(self, p) -> int:
+        if p[0] not in (0.0, 1.0):
+            return DENIED
+        self._emit({"kind": "continue" if p[0] == 1.0 else "pause"})
+        return ACCEPTED
+
+    def _terminate(self, p) -> int:
+        if p[0] <= 0.5:
+            return mavlink.MAV_RESULT_FAILED     # as common.xml says for "not activated"
+        self._emit({"kind": "estop", "source": "DO_FLIGHTTERMINATION"})
+        return ACCEPTED
+
+    def _arm_disarm(self, p) -> int:
+        if p[0] == 0.0 and round(p[1]) == ARM_FORCE_MAGIC:
+            self._emit({"kind": "estop", "source": "COMPONENT_ARM_DISARM"})
+        elif p[0] in (0.0, 1.0):
+            self._emit({"kind": "arm" if p[0] == 1.0 else "disarm"})
+        else:
+            return DENIED
+        return ACCEPTED
+
+    def _set_mission_current(self, p) -> int:
+        seq = self._missions.current if round(p[0]) == -1 else round(p[0])
+        return ACCEPTED if self._missions.set_current_from_gcs(seq) else DENIED
+
+    def _request_message(self, p) -> int:
+        if round(p[0]) != mavlink.MAVLINK_MSG_ID_AUTOPILOT_VERSION:
+            return UNSUPPORTED
+        return self._autopilot_version(p)
+
+    def _autopilot_version(self, p) -> int:
+        self._conn.mav.autopilot_version_send(CAPABILITIES, 0, 0, 0, 0, [0] * 8, [0] * 8, [0] * 8, 0, 0, 0)
+        return ACCEPTED

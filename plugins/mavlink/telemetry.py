@@ -1,0 +1,85 @@
+"""What the vehicle reports on its own: HEARTBEAT and SYS_STATUS at
+heartbeat_hz (MISSION_CURRENT with them while the mission runs),
+LOCAL_POSITION_NED and ATTITUDE at telemetry_hz, on the vehicle's clock."""
+from __future__ import annotations
+
+import math
+
+from . import frames
+from .wire import mavlink
+
+# Mission state as the executive reports it; its index is HEARTBEAT.custom_mode.
+MISSION_STATES = ("idle", "running", "paused", "done", "failed", "estopped")
+SYSTEM_STATUS = {"idle": mavlink.MAV_STATE_STANDBY, "running": mavlink.MAV_STATE_ACTIVE,
+                 "paused": mavlink.MAV_STATE_ACTIVE, "done": mavlink.MAV_STATE_STANDBY,
+                 "failed": mavlink.MAV_STATE_CRITICAL,
+                 "estopped": mavlink.MAV_STATE_FLIGHT_TERMINATION}
+MISSION_PROGRESS = {"idle": mavlink.MISSION_STATE_NOT_STARTED, "running": mavlink.MISSION_STATE_ACTIVE,
+                    "paused": mavlink.MISSION_STATE_PAUSED, "done": mavlink.MISSION_STATE_COMPLETE,
+                    "failed": mavlink.MISSION_STATE_UNKNOWN, "estopped": mavlink.MISSION_STATE_UNKNOWN}
+ACTIVE_STATES = ("running", "paused")
+
+
+def next_deadline(deadline: float, now: float, period: float) -> float:
+    """The next time a periodic send is due: on its own beat, unless it fell behind."""
+    deadline += period
+    return deadline if deadline > now else now + period
+
+
+class Telemetry:
+    """The mission state and pose the executive hands in, and their messages."""
+
+    def __init__(self, conn, options, stats: dict):
+        self._conn = conn
+        self._options = options
+        self._stats = stats
+        self.state = "idle"
+        self.pose = None
+        self.t0 = None                     # the vehicle's first service(): boot time
+        self.next_heartbeat = self.next_telemetry = float("-inf")
+
+    def set_state(self, state: str) -> None:
+        if state not in MISSION_STATES:
+            raise ValueError(f"mission state is one of {', '.join(MISSION_STATES)}, got {state!r}")
+        if state != self.state:
+            self.next_heartbeat = float("-inf")     # tell the ground station at the next service()
+        self.state = state
+
+    def periodic(self, now: float, send_mission_current) -> None:
+        """Send what is due; send_mission_current() adds MISSION_CURRENT to a heartbeat."""
+        options = self._options
+        if now >= self.next_heartbeat:
+            self.next_heartbeat = next_deadline(self.next_heartbeat, now, 1.0 / options.heartbeat_hz)
+            self.send_heartbeat()
+            self.send_sys_status()
+            if self.state in ACTIVE_STATES:
+                send_mission_current()
+        if self.pose is not None and now >= self.next_telemetry:
+            self.next_telemetry = next_deadline(self.next_telemetry, now, 1.0 / options.telemetry_hz)
+            self._send_pose(now)
+
+    def send_heartbeat(self) -> None:
+        base = mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
+        if self.state in ACTIVE_STATES:
+            base |= mavlink.MAV_MODE_FLAG_SAFETY_ARMED
+        if self.state == "running":
+            base |= mavlink.MAV_MODE_FLAG_AUTO_ENABLED
+        self._conn.mav.heartbeat_send(mavlink.MAV_TYPE_GROUND_ROVER, mavlink.MAV_AUTOPILOT_GENERIC, base,
+                                      MISSION_STATES.index(self.state), SYSTEM_STATUS[self.state])
+
+    def send_sys_status(self) -> None:
+        errors = min(0xFFFF, self._stats["bad_data"] + self._stats["signing_rejected"])
+        # no sensors and no battery reported (voltage 0xFFFF, remaining -1: unknown); the
+        # geofence health bit is set because there is no fence to breach (MAVProxy's fence
+        # module says "fence breach" otherwise)
+        healthy = mavlink.MAV_SYS_STATUS_GEOFENCE
+        self._conn.mav.sys_status_send(0, 0, healthy, 0, 0xFFFF, -1, -1, 0, errors, 0, 0, 0, 0)
+
+    def _send_pose(self, now: float) -> None:
+        x_cm, y_cm, theta, vx, vy, yaw_rate = self.pose
+        north, east = frames.field_to_ned_m(x_cm, y_cm)
+        v_north, v_east = frames.field_velocity_to_ned(vx, vy)
+        t = int((now - self.t0) * 1000.0) & 0xFFFFFFFF      # ms since boot
+        self._conn.mav.local_position_ned_send(t, north, east, 0.0, v_north, v_east, 0.0)
+        self._conn.mav.attitude_send(t, 0.0, 0.0, frames.heading_to_yaw(theta), 0.0, 0.0,
+                                     math.radians(yaw_rate))

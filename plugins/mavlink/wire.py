@@ -1,0 +1,16 @@
+"""pymavlink in its MAVLink 2 dialect: the link's modules import it from here.
+
+MAVLINK20 must be in the environment before pymavlink picks its dialect:
+mavutil loads pymavlink.dialects.v10 (MAVLink 1) without it.  MAVLink 1 has
+no signing, no 24-bit message ids, no extension fields (mission_type,
+STATUSTEXT chunk ids), and mavutil would rebuild `conn.mav` when the first
+MAVLink 2 frame arrives, dropping a signing setup made before it.
+"""
+import os
+
+os.environ["MAVLINK20"] = "1"
+
+from pymavlink import mavutil  # noqa: E402
+from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
+
+__all__ = ["mavutil", "mavlink"]
