@@ -1,4 +1,4 @@
-"""Field conventions (SPEC §2) as pure functions: poses, headings, tiles.
+"""Field conventions (docs/conventions.md) as pure functions: poses, headings, tiles.
 
 Heading is in degrees, 0 = +y (north), clockwise positive, kept in [0, 360).
 Straight motion of distance d: x += d*sin(theta), y += d*cos(theta).

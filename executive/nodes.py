@@ -34,8 +34,9 @@ class ClockTimeout(py_trees.decorators.Decorator):
         self.finish_time = 0.0
 
     def setup(self, **kwargs: Any) -> None:
+        # the robot's clock in a run; a bare `clock=` when the tree is set up without a robot
         robot = kwargs.get("robot")
-        self.clock = getattr(robot, "clock", None) or kwargs.get("clock")
+        self.clock = robot.clock if robot is not None else kwargs.get("clock")
 
     def initialise(self) -> None:
         self.finish_time = self.clock.now() + self.duration

@@ -1,4 +1,4 @@
-# Waypoints from a ground station (SPEC §6): localize in the start corner, then
+# Waypoints from a ground station (plugins/mavlink/README.md): localize in the start corner, then
 # carry out the uploaded mission items in order -- go to each waypoint round
 # any obstacle, fire at the target at each fire item, MISSION_ITEM_REACHED for
 # each -- then return to the start corner.

@@ -10,7 +10,7 @@
 # ground station on loopback. The signing key comes from ISTALLION_MAVLINK_KEY
 # (64 hex digits or a passphrase) or key_file; never from this file.
 robot: ev3-sim-link
-description: "simulated EV3 (SPEC §4) with a MAVLink 2 link on udpin:0.0.0.0:14550"
+description: "simulated EV3 (docs/conventions.md) with a MAVLink 2 link on udpin:0.0.0.0:14550"
 include: sim.yaml
 modules:
   link:

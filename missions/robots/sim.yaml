@@ -1,9 +1,9 @@
-# The default robot: the simulated EV3 of SPEC §4 with every module the
+# The default robot: the simulated EV3 of docs/conventions.md with every module the
 # localization and odometry correction need. `istallion sim` uses it unless
 # --robot names another config. Settings not written here take their
 # defaults (`istallion plugins` lists them all).
 robot: ev3-sim
-description: "simulated EV3 (SPEC §4): ultrasonic + two colour sensors, midpoint odometry"
+description: "simulated EV3 (docs/conventions.md): ultrasonic + two colour sensors, midpoint odometry"
 geometry:                     # what the software believes (nominal)
   wheel_diameter_cm: 5.6
   wheelbase_cm: 15.0

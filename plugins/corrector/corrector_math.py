@@ -1,4 +1,4 @@
-"""Two-sensor gridline correction (SPEC §3).
+"""Two-sensor gridline correction (docs/conventions.md, Formulas).
 
 Two colour sensors sit behind_cm behind the rotation centre (along the
 heading) and separation_cm apart across it, symmetric: the left sensor at

@@ -1,6 +1,6 @@
 """Odometry corrector service: both colour sensors crossing one gridline while
 the robot drives along a field axis correct the heading (ε = atan(s/c)) and
-the coordinate across the line (corrector_math.py, SPEC §3).
+the coordinate across the line (corrector_math.py, docs/conventions.md).
 
 Every cycle, after the odometer, the service records the odometer state
 (time, pose, unwrapped heading, centre travel). The colour filter reports

@@ -55,7 +55,7 @@ MOTOR_ROLES = ("left", "right", "m1", "m2")
 SENSOR_ROLES = ("ultrasonic", "colour_left", "colour_right")
 ROLES = MOTOR_ROLES + SENSOR_ROLES
 
-# The default robot (SPEC §4) on the brick's ports.
+# The default robot (docs/conventions.md) on the brick's ports.
 DEFAULT_PORTS = {"left": "outA", "right": "outD", "m1": "outB", "m2": "outC",
                  "ultrasonic": "in1", "colour_left": "in2", "colour_right": "in3"}
 

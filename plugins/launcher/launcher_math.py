@@ -4,7 +4,7 @@ Motors (executive.Driver): m2 cocks the crossbow, m1 loads and fires.
 Signs are those of the motor shaft as the driver sees them: for m1
 positive is clockwise (fires) and negative counter-clockwise (loads); for
 m2 positive winds the elastic (cocks) and negative unwinds it.
-Field conventions (SPEC §2): centimetres, heading 0 = north, clockwise positive.
+Field conventions (docs/conventions.md): centimetres, heading 0 = north, clockwise positive.
 """
 from __future__ import annotations
 

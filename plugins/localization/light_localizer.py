@@ -1,4 +1,4 @@
-"""Light localization at a gridline crossing (SPEC §3), with both colour sensors.
+"""Light localization at a gridline crossing (docs/conventions.md, Formulas), with both colour sensors.
 
 The robot stands near a crossing and turns a little more than a full
 circle. Each colour sensor crosses the two lines four times per turn; the

@@ -1,4 +1,4 @@
-"""Light localization at a gridline crossing (SPEC §3).
+"""Light localization at a gridline crossing (docs/conventions.md, Formulas).
 
 The robot turns a full circle in place near a gridline crossing, which is
 the local origin here: the line x = 0 runs north-south ("vertical"), the
@@ -16,7 +16,7 @@ Geometry used (true frame):
   line: 90 if x < 0, 270 if x > 0. So |x| = d*cos(theta_y/2) and
   x = -d*cos(theta_y/2)*sin(bisector). Likewise for y = 0 with the bisector
   at 0 (y < 0) or 180 (y > 0): y = -d*cos(theta_x/2)*cos(bisector). In the
-  third quadrant this is SPEC's x = -d*cos(theta_y/2), y = -d*cos(theta_x/2).
+  third quadrant this is the documented x = -d*cos(theta_y/2), y = -d*cos(theta_x/2).
 - both bisectors are fixed (90/270, 0/180) whatever the position, so their
   offsets from where the odometer puts them give the heading correction;
   only the axis (mod 180) is known, the odometer picks the branch.

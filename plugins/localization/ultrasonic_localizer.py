@@ -1,5 +1,5 @@
 """Ultrasonic corner localization: heading from the wall edges, then a rough
-position from the distances to the two corner walls (SPEC §3).
+position from the distances to the two corner walls (docs/conventions.md, Formulas).
 
 The module is a service: while a routine runs it records, every control
 cycle, the odometer heading and the filtered distance, so an edge is timed

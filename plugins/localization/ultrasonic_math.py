@@ -1,8 +1,8 @@
-"""Ultrasonic corner localization (SPEC §3), in the corner-local frame.
+"""Ultrasonic corner localization (docs/conventions.md, Formulas), in the corner-local frame.
 
 Corner-local frame: as if in corner 0, the walls are the lines x = 0 (west)
 and y = 0 (south), the field is on the positive side, and the robot stands
-on the corner tile's diagonal x = y. Headings follow SPEC §2 (0 = north,
+on the corner tile's diagonal x = y. Headings follow docs/conventions.md (0 = north,
 clockwise positive). By symmetry about the diagonal, the set of headings at
 which the sensor sees a wall (reading below a threshold) is one arc centred
 on 225 deg (facing the corner), and the open arc is centred on 45 deg.

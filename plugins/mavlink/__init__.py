@@ -1,4 +1,4 @@
-"""MAVLink 2 link (SPEC §6): the `mavlink` link module, the mission-item behaviours and `istallion gcs`."""
+"""MAVLink 2 link (plugins/mavlink/README.md): the `mavlink` link module, the mission-item behaviours and `istallion gcs`."""
 
 
 def register(registry) -> None:

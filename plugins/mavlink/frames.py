@@ -1,6 +1,6 @@
-"""Field frame <-> MAVLink local NED, as pure functions (SPEC §6).
+"""Field frame <-> MAVLink local NED, as pure functions (plugins/mavlink/README.md).
 
-Field frame (SPEC §2): centimetres, x east, y north, heading in degrees
+Field frame (docs/conventions.md): centimetres, x east, y north, heading in degrees
 clockwise from north.  MAVLink MAV_FRAME_LOCAL_NED: metres, x north, y east,
 z down, yaw in radians clockwise from north (seen from above).  So
 

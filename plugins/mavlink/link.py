@@ -46,7 +46,7 @@ STATS_TRACED = ("messages_in", "messages_out", "bad_data", "signing_rejected", "
 
 class MavlinkLink(Link):
     NAME = "mavlink"
-    DESCRIPTION = ("MAVLink 2 vehicle (SPEC §6): map information as parameters, mission items, commands "
+    DESCRIPTION = ("MAVLink 2 vehicle (plugins/mavlink/README.md): map information as parameters, mission items, commands "
                    "(start, pause/continue, fire now, emergency stop), telemetry, signing")
     SETTINGS = (
         Setting("url", "str", "udpin:0.0.0.0:14550", "", "where the vehicle listens: udpin:HOST:PORT (a "

@@ -122,7 +122,7 @@ class ParamTable:
 
 
 def map_params(field_tiles: tuple[int, int] = (8, 8), balls: int = 3) -> list[ParamSpec]:
-    """The standard map-information parameters (SPEC §6); missions may add more."""
+    """The standard map-information parameters (plugins/mavlink/README.md); missions may add more."""
     fx, fy = field_tiles
     return [
         ParamSpec("START_CORNER", "int", 0, 0, 3,

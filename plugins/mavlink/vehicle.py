@@ -1,4 +1,4 @@
-"""The vehicle side of the iStallion MAVLink 2 link (SPEC §6).
+"""The vehicle side of the iStallion MAVLink 2 link (plugins/mavlink/README.md).
 
 `Vehicle` knows nothing of py_trees.  The executive calls `service(now)` once
 per control cycle with its own clock; every timer here (mission re-requests,

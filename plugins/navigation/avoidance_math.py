@@ -9,7 +9,7 @@ the seed design's list:
   once the robot points back at the target with a clear way ahead (the
   design's "until the direction has flipped 180°", made robust).
 
-Conventions (SPEC §2): centimetres, heading 0 = north, clockwise positive;
+Conventions (docs/conventions.md): centimetres, heading 0 = north, clockwise positive;
 wheel speeds in °/s of the wheel, the left wheel faster turns clockwise.
 """
 from __future__ import annotations

@@ -6,7 +6,7 @@ The module is a factory of small controllers: `leg(start, target)` drives
 one straight leg (a StraightLeg, executive.Leg), `turn(heading)` turns on the
 spot (a SpotTurn, executive.Motion). Each controller keeps
 its own state, so a behaviour that is preempted simply drops it.
-Conventions (SPEC §2): cm, heading 0 = north, clockwise positive; wheel
+Conventions (docs/conventions.md): cm, heading 0 = north, clockwise positive; wheel
 speeds in °/s of the wheel, forward positive.
 """
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Navigator control law (seed design: Navigator), as pure functions.
 
-Conventions (SPEC §2): centimetres; heading in degrees, 0 = +y (north),
+Conventions (docs/conventions.md): centimetres; heading in degrees, 0 = +y (north),
 clockwise positive. Wheel speeds are degrees per second of the wheel,
 forward positive; the left wheel faster than the right turns the robot
 clockwise (heading increases), as in the odometry Δθ = (dL − dR)/b.

@@ -8,7 +8,7 @@ from .odometry_math import end_of_step_step, midpoint_step, tacho_to_cm
 
 class MidpointOdometer(Odometer):
     NAME = "midpoint"
-    DESCRIPTION = "integrates wheel travel with the midpoint heading (SPEC §3)"
+    DESCRIPTION = "integrates wheel travel with the midpoint heading (docs/conventions.md, Formulas)"
     SETTINGS = (Setting("start_pose", "list", [0.0, 0.0, 0.0], "cm, cm, deg",
                         "pose before localization sets it"),)
     step = staticmethod(midpoint_step)

@@ -1,6 +1,6 @@
-"""Dead-reckoning step of a differential-drive robot (SPEC §3).
+"""Dead-reckoning step of a differential-drive robot (docs/conventions.md, Formulas).
 
-Conventions (SPEC §2): centimetres; heading in degrees, 0 = +y (north),
+Conventions (docs/conventions.md): centimetres; heading in degrees, 0 = +y (north),
 clockwise positive, in [0, 360). d_left / d_right are the distances the
 left / right wheel rolled during the step (forward positive), so a robot
 whose left wheel rolls further turns clockwise.
@@ -24,7 +24,7 @@ def _travel_and_turn(d_left: float, d_right: float, wheelbase: float) -> tuple[f
 
 def midpoint_step(x: float, y: float, theta_deg: float,
                   d_left: float, d_right: float, wheelbase: float) -> tuple[float, float, float]:
-    """One odometry step with the midpoint rule (SPEC §3).
+    """One odometry step with the midpoint rule (docs/conventions.md, Formulas).
 
     d = (dL+dR)/2, dtheta = (dL-dR)/b; the centre moves d along the mean
     heading theta + dtheta/2 and the heading becomes theta + dtheta.

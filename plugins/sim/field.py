@@ -18,7 +18,7 @@ Format (positions in tiles, floats allowed; sizes in centimetres)::
 
 Every key is optional except each obstacle's / target's `center` and a
 cylinder's `radius_cm`. A box's `size_cm` is [along x, along y] before it is
-turned by `angle_deg`, clockwise positive like headings (SPEC §2).
+turned by `angle_deg`, clockwise positive like headings (docs/conventions.md).
 
 Start pose (`draw_start_pose`):
   * `random: true` (the default): the robot's axle centre is put on the start
@@ -27,7 +27,7 @@ Start pose (`draw_start_pose`):
     s_lo = max(0.3, clearance / T) keeps the robot's body clear of the two
     corner walls whatever its heading; the heading is uniform in [0, 360).
   * `pose: [x, y, theta]`: that pose (x, y in tiles, field frame; theta in
-    degrees, SPEC §2 heading).
+    degrees, the heading of docs/conventions.md).
   * In both cases a placement error is added: a Gaussian of σ = `error_cm`
     on each of x and y (default 2.0 cm with `random`, 0 with `pose`). A
     random start is then held `clearance` away from the corner walls.

@@ -1,4 +1,4 @@
-"""The simulator's model settings (SPEC §4 defaults), apart from the physics
+"""The simulator's model settings (defaults as in docs/conventions.md), apart from the physics
 so that reading the driver's ports does not load pymunk."""
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ def _setting(default, unit: str = "", description: str = "", min=None, max=None)
 
 @dataclass(frozen=True)
 class SimModel:
-    """Every setting of the simulated robot and its sensors (SPEC §4 defaults)."""
+    """Every setting of the simulated robot and its sensors (defaults as in docs/conventions.md)."""
 
     physics_hz: float = _setting(100.0, "Hz", "physics sub-steps per second", min=20.0, max=10000.0)
     body_length_cm: float = _setting(18.0, "cm", "robot body along its heading (centred on the axle)", min=1.0)

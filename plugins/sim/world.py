@@ -2,10 +2,10 @@
 
 Pure simulation: no executive clock, no py_trees, no I/O. Units are the
 project's (cm, s, degrees; pymunk masses in kg, so forces in kg·cm/s²).
-Field frame and headings as SPEC §2; pymunk's body angle φ is the usual
+Field frame and headings as docs/conventions.md; pymunk's body angle φ is the usual
 counter-clockwise angle from +x, so φ = 90° − θ.
 
-Model (defaults in `SimModel`, SPEC §4):
+Model (defaults in `SimModel`, docs/conventions.md):
 
 * Robot: a dynamic box (body_length_cm × body_width_cm, mass_kg) centred on
   the axle; two wheels at ±wheelbase/2 across it. Each wheel grips the floor

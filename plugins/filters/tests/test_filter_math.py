@@ -14,7 +14,7 @@ def sorted_median(values):
 
 
 def ultrasonic_reading(rng, true_cm):
-    """SPEC §4 model, noise-free part: the true distance 2/3 of the time, else 255."""
+    """The default ultrasonic model (docs/conventions.md), noise-free part: the true distance 2/3 of the time, else 255."""
     return true_cm if rng.random() < 2.0 / 3.0 else 255.0
 
 
@@ -94,7 +94,7 @@ def test_ultrasonic_mean_is_biased_as_the_design_says():
 
 
 def test_ultrasonic_with_spec_noise_median_stays_near_truth():
-    # SPEC §4: true readings have sigma 0.5 cm, whole cm
+    # docs/conventions.md: true readings have sigma 0.5 cm, whole cm
     rng = random.Random(11)
     true_cm = 30.0
     bad = 0

@@ -54,7 +54,7 @@ def assert_fix(fix, x, y, odo_offset, tol=1e-7):
 def test_hand_case_third_quadrant_sensor_behind():
     # d = 10, centre (-5, -5): sensor crosses x=0 at sensor bearings 30, 150
     # (headings 210, 330) and y=0 at bearings 60, 300 (headings 240, 120);
-    # smaller arcs 120 deg each -> x = y = -10*cos(60) = -5 (SPEC's formula)
+    # smaller arcs 120 deg each -> x = y = -10*cos(60) = -5 (the documented formula)
     fix = light_fix([120.0, 210.0, 240.0, 330.0], 10.0)
     assert isinstance(fix, LightFix)
     assert (fix.x_cm, fix.y_cm, fix.dtheta_deg) == pytest.approx((-5.0, -5.0, 0.0), abs=1e-9)

@@ -67,7 +67,7 @@ class Robot:
         return wrap360(h - self.odo_offset)
 
     def localize(self, h0, edge, first_direction):
-        """The SPEC/design procedure; returns odometer (alpha, beta)."""
+        """The documented procedure; returns odometer (alpha, beta)."""
         s = 1 if first_direction == "cw" else -1
         want = edge == "falling"  # falling: stop when the wall appears
         h = h0

@@ -47,9 +47,6 @@ class Rig:
         self.heard.extend(got)
         return got
 
-    def exchange(self, seconds: float = 0.05) -> list:
-        return self.run(seconds)
-
     def close(self) -> None:
         self.gcs.close()
         self.vehicle.close()

@@ -1,6 +1,6 @@
 """The real MAVProxy 1.8 against the vehicle (wall clock), driven through its command line.
 
-Checks the quirks SPEC §6 lists: FTP tried first for parameters (we NAK it,
+Checks the MAVProxy quirks README.md lists: FTP tried first for parameters (we NAK it,
 MAVProxy falls back), `wp load` scales local x/y by 1e7 (the vehicle detects
 it), several download requests and no final ACK, upper-cased names.
 """

@@ -42,7 +42,7 @@ def test_exact_arc_helper_quarter_circle():
 
 
 def test_spec_figure_one_step_errors():
-    # SPEC §3: 25 cm arc of 47.7 deg, wheelbase 15: dL = 31.24 cm, dR = 18.76 cm
+    # docs/conventions.md: 25 cm arc of 47.7 deg, wheelbase 15: dL = 31.24 cm, dR = 18.76 cm
     d_left, d_right = wheels_for_arc(25.0, 47.7)
     assert d_left == pytest.approx(31.2439, abs=1e-4)
     assert d_right == pytest.approx(18.7561, abs=1e-4)
@@ -60,7 +60,7 @@ def test_spec_figure_one_step_errors():
     assert mid_err == pytest.approx(25.0 - chord, rel=1e-9)
     assert end_err == pytest.approx(
         math.sqrt(25.0 ** 2 + chord ** 2 - 2 * 25.0 * chord * math.cos(a / 2.0)), rel=1e-9)
-    # SPEC's rounded figures
+    # the rounded figures docs/conventions.md gives
     assert mid_err == pytest.approx(0.72, abs=0.01)
     assert end_err == pytest.approx(10.2, abs=0.05)
     # both get the heading right

@@ -96,7 +96,7 @@ def test_arc_matches_differential_drive_kinematics():
 
 
 def test_ground_follows_the_shafts_under_changing_commands():
-    # SPEC §3 midpoint odometry on the (continuous) shaft angles, sampled every
+    # midpoint odometry (docs/conventions.md) on the (continuous) shaft angles, sampled every
     # physics sub-step, reproduces the true path in free motion: commands change
     # at random times, with ramps, and the robot drives forward, back and turns.
     w = world(**EXACT)
