@@ -1,6 +1,12 @@
 """Errors that point at a place in a file: FILE:LINE:COL: message."""
 from __future__ import annotations
 
+# the command line's exit codes (README: "The command line")
+EXIT_OK = 0          # the mission succeeded (or every file is valid)
+EXIT_FAILED = 1      # the mission failed, or was interrupted
+EXIT_BAD_INPUT = 2   # bad input: a file, an argument, a robot whose devices do not match its config
+EXIT_INTERNAL = 3    # a bug in iStallion or a plugin: one line naming the exception and where it was raised
+
 
 class IStallionError(Exception):
     """Any error the command line reports as one line, without a traceback."""

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from .includes import unknown_top_keys
 from .errors import SourceError, SourceErrors
 from .ports import PortError, Setting, did_you_mean
-from .yamlsrc import Where, load_file, plain, where_item, where_key, where_value
+from .yamlsrc import Where, load_file, plain, where_item, where_value
 
 ITEM_PORTS = {"waypoint": Setting("waypoint", "point", description="a point to visit, in tiles"),
               "fire": Setting("fire", "int", 1, description="balls to fire", min=1)}

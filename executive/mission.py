@@ -14,8 +14,8 @@ import py_trees
 
 from .errors import SourceError, SourceErrors
 from .includes import resolve_include, unknown_top_keys
-from .nodes import ALL as NODE_KINDS, COMPOSITES, DECORATORS
-from .ports import Output, Port, PortError, Ref, check_mapping, did_you_mean, outside, parse_ref
+from .nodes import ALL as NODE_KINDS
+from .ports import Output, Port, PortError, Ref, check_mapping, did_you_mean, outside
 from .yamlsrc import Where, load_file, plain, where_item, where_key, where_of, where_value
 
 TOP_KEYS = ("mission", "description", "blackboard", "include", "subtrees", "root")

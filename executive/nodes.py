@@ -9,7 +9,7 @@ from dataclasses import dataclass
 from typing import Any, Callable
 
 import py_trees
-from py_trees.common import Access, OneShotPolicy, ParallelPolicy, Status
+from py_trees.common import OneShotPolicy, ParallelPolicy, Status
 
 from .conditions import OPS, compare
 from .ports import Setting

@@ -19,3 +19,9 @@ def test_vulture_finds_no_dead_code():
                          cwd=ROOT, capture_output=True, text=True, timeout=120)
     dead = [line for line in out.stdout.splitlines() if any(k in line for k in KINDS)]
     assert not dead, "\n".join(dead)
+
+
+def test_pyflakes_finds_no_unused_import_or_name():
+    out = subprocess.run([sys.executable, "-m", "pyflakes", "executive", "plugins", "tests", "examples"],
+                         cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stdout + out.stderr

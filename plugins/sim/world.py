@@ -68,7 +68,6 @@ sensor more or less often changes neither the start pose nor the slip.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field as dc_field
 from functools import partial
 
 import numpy as np

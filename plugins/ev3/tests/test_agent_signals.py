@@ -4,7 +4,6 @@ closing a file that is being collected, as when ev3dev2's devices are
 released at a disconnect), so the agent must not rely on it alone."""
 import os
 import select
-import signal
 import socket
 import subprocess
 import sys
