@@ -85,7 +85,7 @@ class Check(Behaviour):
         op = self.param("op")
         expected = self.param("value")
         ok = op == "exists" or compare(actual, op, expected)
-        self.feedback_message = f"{key}={actual!r} {op} {expected!r}"
+        self.feedback_message = f"{key} exists" if op == "exists" else f"{key}={actual!r} {op} {expected!r}"
         return Status.SUCCESS if ok else Status.FAILURE
 
 

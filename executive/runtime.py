@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import signal
 import time
-import traceback
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -17,12 +16,13 @@ import py_trees
 from py_trees.blackboard import Blackboard
 from py_trees.common import Status
 
-from .clock import SimClock, WallClock
+from .clock import PacedClock, SimClock, WallClock
 from .config import RobotConfig
 from .driver import OnSimulatedWorld
 from .roles import SERVICE_ORDER, SimulatedDriver
 from .errors import IStallionError
 from .mission import Mission
+from .nodes import ClockTimeout
 from .frame import MOTORS
 from .robot import Robot
 from .trace import VERSION as TRACE_VERSION, ChangeTracker, Trace
@@ -44,6 +44,12 @@ class RunResult:
     errors: list = field(default_factory=list)
     overruns: int = 0
     started: bool = True  # False: the robot never came up (wrong device, no agent): bad input
+    start_known: bool = False  # the world fixed the start pose and the odometer started there
+
+    @property
+    def pose_known(self) -> bool:
+        """The estimate is meant to be in the field frame: localized, or started at a known pose."""
+        return self.start_known or self.localization is not None
 
     @property
     def success(self) -> bool:
@@ -134,7 +140,7 @@ class Recorder:
 
     def tick(self, ticks: int, now: float, robot: Robot, has_odometer: bool) -> None:
         """The tick's line: changed statuses and keys, the poses, the driver's events first."""
-        changes = self.tracker.node_changes()
+        changes, feedback = self.tracker.node_changes()
         bb = self.tracker.bb_changes()
         est = robot.pose if has_odometer else None
         truth = robot.true_pose()
@@ -146,24 +152,25 @@ class Recorder:
             tr = (truth.x_cm, truth.y_cm, truth.theta_deg)
             self.history["true"].append([now, *tr])
         self.driver_events(now, robot.driver.drain_events())
-        self.trace.write_tick(ticks, now, changes, bb, e, tr)
+        self.trace.write_tick(ticks, now, changes, feedback, bb, e, tr)
 
     def driver_events(self, now: float, events) -> None:
         for ev in events or []:
             self.trace.write({"type": "event", "t": now, **ev})
 
-    def final_sample(self, now: float, robot: Robot) -> None:
-        truth = robot.true_pose()
+    def final_sample(self, now: float, truth, est) -> None:
+        """The poses at the end (None: not known)."""
         if truth is not None:
             self.history["true"].append([now, truth.x_cm, truth.y_cm, truth.theta_deg])
-        if robot.has("odometer"):
-            p = robot.pose
-            self.history["est"].append([now, p.x_cm, p.y_cm, p.theta_deg])
+        if est is not None:
+            self.history["est"].append([now, est.x_cm, est.y_cm, est.theta_deg])
 
     def end(self, now: float, status: str, reason: str, ticks: int, stats: dict) -> None:
-        self.trace.write({"type": "end", "t": now, "status": status, "reason": reason,
-                          "ticks": ticks, "stats": stats})
-        self.trace.close()
+        try:
+            self.trace.write({"type": "end", "t": now, "status": status, "reason": reason,
+                              "ticks": ticks, "stats": stats})
+        finally:
+            self.trace.close()
 
 
 class _Ended(Exception):
@@ -210,21 +217,25 @@ class Runner:
     def _build(self) -> None:
         """Everything a run needs, before anything moves."""
         self.wall0 = time.perf_counter()
-        self.recorder = Recorder(Trace.open(self.trace_path), None)
+        self.recorder = Recorder(Trace(), None)   # the file is opened once the robot is built
         Blackboard.clear()
         self.root = self.mission.build()
         driver_cls = self.config.modules["driver"].cls
         simulated = issubclass(driver_cls, SimulatedDriver) or self.world_driver is not None
-        self.clock = SimClock() if simulated and not self.realtime else WallClock()
+        # a simulation asked for real time is paced, not switched to the wall clock: the same run
+        self.clock = (WallClock() if not simulated else PacedClock() if self.realtime else SimClock())
         self.recorder.clock = self.clock
         self.robot = build_robot(self.config, self.clock, overrides=self.overrides,
                                  world_driver=self.world_driver, emit=self.recorder.emit)
+        # a robot that cannot be made (a taken port, a bad setting) leaves an earlier trace alone
+        self.recorder.trace = Trace.open(self.trace_path)
         self.tree = py_trees.trees.BehaviourTree(self.root)
         self.services = service_schedule(self.robot, self.config)
         self.status, self.reason, self.errors = Status.INVALID, "", []
         self.cycle = self.ticks = 0
         self.applied: dict = {}
         self.started = False  # the driver came up; a failure before is a setup problem (bad input)
+        self.start_known = False
 
     def _start(self) -> None:
         """Bring the robot up: devices, blackboard, instructions, the tree's setup."""
@@ -232,6 +243,7 @@ class Runner:
         self.recorder.start(self, self.root)
         robot.driver.start()
         self.started = True
+        self.start_known = self._start_at_known_pose()
         initial = prepare_blackboard(self.mission, robot, self.initial)
         if robot.has("link"):
             link = robot.module("link")
@@ -241,6 +253,16 @@ class Runner:
         self.recorder.blackboard(initial)
         self.tree.setup(robot=robot)
         self.has_odometer = robot.has("odometer")
+
+    def _start_at_known_pose(self) -> bool:
+        """Where the world fixes the start pose, the odometer starts there."""
+        robot = self.robot
+        start = robot.simulator.start_pose() if robot.simulator is not None else None
+        if start is None or not robot.has("odometer"):
+            return False
+        robot.set_pose(start)
+        robot.event("start_pose", **start.as_dict())
+        return True
 
     def _stop_wanted(self) -> str | None:
         """A stop asked for since the last cycle: by a test or thread, the robot, an e-stop."""
@@ -299,27 +321,49 @@ class Runner:
             raise _Ended(self.status, _reason(root, self.status))
 
     def _shutdown(self) -> None:
-        """Motors stopped, the tree stopped, modules told and closed, the trace ended."""
+        """Motors stopped, the tree stopped, modules told, the trace ended. Each step
+        on its own: one that raises (or a second Ctrl-C) skips only itself."""
         robot, driver, root = self.robot, self.robot.driver, self.root
-        _safe(driver.stop_all)
-        _safe(lambda: root.stop(Status.INVALID) if root.status == Status.RUNNING else None)
-        _safe(lambda: driver.command(_ZERO))
-        _safe(driver.stop_all)
-        now = self.clock.now()
-        _safe(lambda: self.recorder.final_sample(now, robot))
-        self.recorder.driver_events(now, _safe(driver.drain_events))
-        self.stats = _safe(driver.stats) or {}
-        self.est = _safe(lambda: robot.pose) if robot.has("odometer") else None
-        self.truth = _safe(robot.true_pose)
+        step, drv = self._cleanup, _module(driver)
+        step(f"{drv} stop_all()", driver.stop_all)
+        step("the tree's stop()", lambda: root.stop(Status.INVALID) if root.status == Status.RUNNING else None)
+        step(f"{drv} command()", lambda: driver.command(_ZERO))
+        step(f"{drv} stop_all()", driver.stop_all)
+        now = self.end_time = self.clock.now()
+        self.truth = step(f"{drv} true_pose()", robot.true_pose)
+        self.est = None
+        if robot.has("odometer"):
+            self.est = step(f"{_module(robot.module('odometer'))} pose", lambda: robot.pose)
+        self.recorder.final_sample(now, self.truth, self.est)
+        events = step(f"{drv} drain_events()", driver.drain_events)
+        step("the trace's events", lambda: self.recorder.driver_events(now, events))
+        self.stats = step(f"{drv} stats()", driver.stats) or {}
         for m in robot.modules.values():
-            _safe(lambda m=m: m.finish(self.status.name, self.reason))
-        self.recorder.end(now, self.status.name, self.reason, self.ticks, self.stats)
-        self.end_time = now
+            step(f"{_module(m)} finish()", lambda m=m: m.finish(self.status.name, self.reason))
+        step("the trace's end line",
+             lambda: self.recorder.end(now, self.status.name, self.reason, self.ticks, self.stats))
 
     def _close(self) -> None:
-        _safe(self.tree.shutdown)
+        self._cleanup("the tree's shutdown()", self.tree.shutdown)
         for m in self.robot.modules.values():
-            _safe(m.close)
+            self._cleanup(f"{_module(m)} close()", m.close)
+
+    def _cleanup(self, what: str, fn):
+        """One cleanup step; what it returns, or None when it raised. A problem is one
+        line in the run's errors (the CLI prints them), naming what raised, and the
+        cleanup goes on: the motors must stop and the trace must end whatever one step does."""
+        try:
+            return fn()
+        except (KeyboardInterrupt, _Stop) as exc:  # a second Ctrl-C or a SIGTERM: skip this step
+            problem = str(exc) or "interrupted (Ctrl-C)"
+        except Exception as exc:
+            problem = f"{type(exc).__name__}: {exc}"
+            if what.startswith("the tree") and _origin(exc) != "the tree":
+                what = f"{_origin(exc)} in {what}"
+        line = f"cleanup: {what}: {problem}"
+        if line not in self.errors:
+            self.errors.append(line)
+        return None
 
     def _fail(self, reason: str, error: bool = False) -> None:
         self.status, self.reason = Status.FAILURE, reason
@@ -344,11 +388,13 @@ class Runner:
         except Exception as exc:  # a behaviour raised: the mission fails, the robot stops
             self._fail(f"{type(exc).__name__} in {_origin(exc)}: {exc}", error=True)
         finally:
-            try:
+            try:  # every step of these catches its own problems (_cleanup)
                 self._shutdown()
             finally:
-                _restore_signal_handlers(old_handlers)
-                self._close()
+                try:
+                    self._close()
+                finally:  # after the close: a SIGTERM while closing skips a step, not the rest
+                    _restore_signal_handlers(old_handlers)
         return self._result()
 
     def _result(self) -> RunResult:
@@ -360,21 +406,45 @@ class Runner:
                          pose_est=est.as_dict() if est else None,
                          pose_true=truth.as_dict() if truth else None, stats=self.stats,
                          localization=self.robot.localization, history=history, errors=self.errors,
-                         overruns=self.clock.overruns if isinstance(self.clock, WallClock) else 0,
-                         started=self.started)
+                         overruns=self.clock.overruns,
+                         started=self.started, start_known=self.start_known)
 
 
 def _reason(root, status) -> str:
-    """The deepest node that failed, with its feedback, as the reason."""
+    """Why the run ended: the node that really failed, with its own feedback."""
     if status == Status.SUCCESS:
         return "mission complete"
-    # iterate() visits children before their parents: the first failure found
-    # is the deepest one, whose feedback says why
-    culprit = next((n for n in root.iterate() if n.status == Status.FAILURE), None)
-    if culprit is None:
+    if status != Status.FAILURE:
         return status.name.lower()
+    culprit, attempts = _culprit(root)
     fb = f": {culprit.feedback_message}" if culprit.feedback_message else ""
+    if isinstance(culprit, ClockTimeout):  # its child did not fail: the timeout stopped it
+        fb += f" with '{culprit.decorated.name}' still running"
+    if attempts:
+        fb += f" (after {attempts} attempt{'s' if attempts > 1 else ''})"
     return f"'{culprit.name}' failed{fb}"
+
+
+def _culprit(root):
+    """The deepest node on the failing branch that failed last, and how many attempts
+    a retry on the way gave it (0: no retry).
+
+    From the root down through failed nodes: a composite's failed child ticked last
+    (a fallback's last child, a sequence's failing one, a parallel's), a decorator's
+    child when it failed too. A decorator that failed on its own (a timeout that
+    stopped its running child, a guard) is the culprit itself. Going down, not
+    searching the whole tree, keeps out a check that failed inside a branch that
+    then succeeded."""
+    node, attempts = root, 0
+    while True:
+        if isinstance(node, py_trees.decorators.Retry):
+            attempts = node.num_failures
+        kids = node.children if isinstance(node, py_trees.composites.Composite) else (
+            [node.decorated] if isinstance(node, py_trees.decorators.Decorator) else [])
+        failed = [c for c in kids if c.status == Status.FAILURE]
+        if not failed:
+            return node, attempts
+        node = failed[-1]
 
 
 def _origin(exc: BaseException) -> str:
@@ -389,12 +459,9 @@ def _origin(exc: BaseException) -> str:
     return found
 
 
-def _safe(fn):
-    try:
-        return fn()
-    except Exception:  # cleanup must go on whatever one step does
-        traceback.print_exc(limit=1)
-        return None
+def _module(m) -> str:
+    """A module as messages name it: its role and implementation."""
+    return f"{m.ROLE} '{m.NAME}'"
 
 
 def _install_signal_handlers():

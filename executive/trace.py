@@ -1,9 +1,9 @@
 """The run trace: one JSON object per line, written as the run goes.
 
 Line types (documented in docs/trace.md):
-  start  {type, version, mission, robot, seed, period_s, tick_every, nodes: [[name, type, parent]]}
-  tick   {type, tick, t, nodes: {name: status} (changed only), bb: {key: value} (changed only),
-          est: [x, y, theta], true: [x, y, theta] (simulation only)}
+  start  {type, version, mission, robot, seed, period_s, tick_every, simulated, nodes: [[name, type, parent]]}
+  tick   {type, tick, t, nodes: {name: status} (changed only), feedback: {name: message} (changed
+          only), bb: {key: value} (changed only), est: [x, y, theta], true: [x, y, theta] (simulation only)}
   event  {type, t, kind, ...}
   end    {type, t, status, reason, ticks}
 Each line is one unbuffered write, so a crash loses at most the current tick.
@@ -13,9 +13,10 @@ from __future__ import annotations
 import copy
 import json
 import math
+from json.encoder import encode_basestring, encode_basestring_ascii
 from typing import Any
 
-VERSION = 1
+VERSION = 2  # 2: tick lines carry `feedback`, the nodes' messages that changed
 _MISSING = object()
 
 
@@ -57,14 +58,16 @@ class Trace:
         self.stream.write((dumps(obj) + "\n").encode("utf-8"))
         self.lines += 1
 
-    def write_tick(self, tick: int, t: float, nodes: dict, bb: dict, est, true) -> None:
+    def write_tick(self, tick: int, t: float, nodes: dict, feedback: dict, bb: dict, est, true) -> None:
         """The per-tick line, assembled by hand: json.dumps of the whole dict costs
         more than the rest of the executive's work in a tick."""
         if self.stream is None:
             return
         parts = ['{"type":"tick","tick":', str(tick), ',"t":', repr(round(t, 6))]
         if nodes:
-            parts += [',"nodes":', json.dumps(nodes, separators=(",", ":"))]
+            parts += [',"nodes":', _strings(nodes, encode_basestring_ascii)]
+        if feedback:
+            parts += [',"feedback":', _strings(feedback, encode_basestring)]
         if bb:
             parts += [',"bb":', dumps(bb)]
         if est is not None:  # poses to 1 µm and 0.0001°: plenty, and one format call
@@ -80,23 +83,37 @@ class Trace:
             self.stream.close()
 
 
+def _strings(d: dict, quote) -> str:
+    """A {str: str} map as compact JSON, as json.dumps writes it but a few times faster
+    (json.dumps with options builds an encoder on every call)."""
+    return "{" + ",".join([quote(k) + ":" + quote(v if isinstance(v, str) else str(v))
+                           for k, v in d.items()]) + "}"
+
+
 class ChangeTracker:
-    """Which node statuses and blackboard values changed since the last tick."""
+    """Which node statuses, feedback messages and blackboard values changed since the last tick."""
 
     def __init__(self, root, storage: dict):
         self.nodes = list(root.iterate())
         self.last_status = [None] * len(self.nodes)
+        self.last_feedback = [""] * len(self.nodes)  # "": no message yet
         self.storage = storage
         self.last_bb: dict = {}
 
-    def node_changes(self) -> dict:
-        out = {}
+    def node_changes(self) -> tuple[dict, dict]:
+        """({name: status}, {name: feedback message}) of the nodes where they changed."""
+        status, feedback = {}, {}
+        last_status, last_feedback = self.last_status, self.last_feedback
         for i, node in enumerate(self.nodes):
             s = node.status
-            if s is not self.last_status[i]:
-                self.last_status[i] = s
-                out[node.name] = s.name
-        return out
+            if s is not last_status[i]:
+                last_status[i] = s
+                status[node.name] = s.name
+            m = node.feedback_message
+            if m is not last_feedback[i] and m != last_feedback[i]:
+                last_feedback[i] = m
+                feedback[node.name] = m
+        return status, feedback
 
     def bb_changes(self) -> dict:
         out = {}

@@ -125,7 +125,9 @@ def test_trace_survives_a_crash(tmp_path):
 
 def test_blackboard_does_not_leak_between_runs(tmp_path):
     run(tmp_path, "root:\n  set: {key: leaked, value: 1}\n")
-    result, lines, _ = run(tmp_path, "blackboard: {x: 0}\nroot:\n  check: {key: leaked, op: exists}\n")
+    # the set after the check is what makes 'leaked' a key the mission writes
+    result, lines, _ = run(tmp_path, "blackboard: {x: 0}\nroot:\n  sequence:\n    children:\n"
+                           "      - check: {key: leaked, op: exists}\n      - set: {key: leaked, value: 2}\n")
     assert result.status == "FAILURE"
     assert "/leaked" not in Blackboard.storage
 
@@ -272,3 +274,25 @@ def test_a_stop_request_on_the_robot_ends_the_run_at_the_next_cycle(tmp_path):
     assert abs(result.sim_time_s - 0.3) < 1e-9          # the same cycle the request came in
     assert lines[-1]["type"] == "end" and lines[-1]["reason"] == "the ground station said stop"
     assert all(v == 0.0 for v in runner.robot.driver.speeds.values())
+
+
+def test_a_robot_that_cannot_be_made_leaves_an_earlier_trace_alone(tmp_path):
+    from fakes import Counter
+
+    from executive import DriverError
+
+    class Unmakeable(Counter):
+        NAME = "unmakeable"
+
+        def __init__(self, **settings):
+            raise DriverError("port 14550 is in use")
+
+    REG.add_module(Unmakeable)
+    trace = tmp_path / "trace.jsonl"
+    trace.write_text('{"type":"start"}\n{"type":"end"}\n')
+    cfg = robot_config_from_dict({"modules": {"driver": {"use": "kinematic"}, "odometer": {"use": "midpoint"},
+                                              "odometry_corrector": {"use": "unmakeable"}}}, REG)
+    m = mission(tmp_path, "root:\n  drive: {distance_cm: 20}\n")
+    with pytest.raises(DriverError, match="in use"):
+        Runner(m, cfg, trace_path=str(trace)).run()
+    assert trace.read_text() == '{"type":"start"}\n{"type":"end"}\n'
