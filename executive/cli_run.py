@@ -1,61 +1,72 @@
-"""`istallion sim` and `run`: one mission on a simulated or real robot."""
+"""`istallion sim` and `run`: one mission on a simulated or real robot.
+
+Before anything moves, the files are checked as `validate --robot --field
+--instructions` checks them (cli_files.load_run_files, check_combination).
+A simulation that runs longer than a few seconds on a terminal shows a
+progress line on stderr (`Progress`).
+"""
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import sys
+import threading
+import time
 
-from .cli_files import check_file
-from .config import load_robot_config
+from .cli_files import (DEFAULT_ROBOT, check_combination, default_robot, load_run_files, simulator_class,
+                        world_label)
 from .errors import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK, IStallionError, SourceErrors
 from .geometry import pose_error
-from .mission import load_mission
 from .ports import PortError, did_you_mean
 from .roles import SimulatedDriver
 from .yamlsrc import Where, load_text, plain
 
-DEFAULT_ROBOT = os.path.join("missions", "robots", "sim.yaml")
-# a checkout's missions/ folder, for running from anywhere
-REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-
-
-def default_robot() -> str:
-    here = DEFAULT_ROBOT
-    return here if os.path.exists(here) else os.path.join(REPO, DEFAULT_ROBOT)
+PROGRESS_AFTER_S = 3.0   # wall seconds before a simulation on a terminal shows its progress line
+PROGRESS_EVERY_S = 0.25  # how often the line is updated
+CLEAR_LINE = "\r\x1b[K"
 
 
 def _load_run_inputs(args, registry, need_sim: bool):
     """Everything a run needs from the command line, checked before anything moves:
     (mission, config, overrides by role, initial blackboard values, extra Runner arguments)."""
-    from .instructions import load_instructions
-
+    if not need_sim and not args.robot:
+        raise IStallionError("run needs --robot ROBOT.yaml, the config of the robot to run on "
+                             "(to simulate one, use 'istallion sim')")
     robot_path = args.robot or default_robot()
-    config = load_robot_config(robot_path, registry)
-    instructions = load_instructions(args.instructions) if getattr(args, "instructions", None) else None
-    mission = load_mission(args.mission, registry)
-    missing = sorted(r for r in mission.requires if r not in config.modules)
-    if missing:
-        raise SourceErrors([Where(robot_path).error(
-            f"mission '{mission.name}' needs modules this robot config lacks: {', '.join(missing)}")])
+    files = load_run_files(args.mission, robot_path, registry, instructions=getattr(args, "instructions", None),
+                           field=getattr(args, "field", None))
+    mission, config, instructions = files.mission, files.config, files.instructions
     extra: dict = {}
     overrides: dict = {}
     world_driver = _world_driver(args, registry, config, robot_path, need_sim)
-    _driver_options(args, registry, config, world_driver, overrides)
+    _driver_options(args, config, world_driver, overrides)
     if world_driver:
         extra["world_driver"] = tuple(world_driver)
     for item in getattr(args, "set", None) or []:
         role, key, value = _parse_set(item, config)
         overrides.setdefault(role, {})[key] = value
     config = _link_options(args, registry, config, overrides, need_sim, instructions is not None)
+    world = _hint_world(config, overrides, world_driver)
+    given = check_combination(mission, config, instructions=instructions, world=world,
+                              world_label=world_label(*world) if world else "")
     initial = {}
-    if instructions is not None:
-        # checked against the mission either way; with a link they travel over it
-        as_blackboard = instructions.blackboard(mission, args.instructions)
+    if instructions is not None:  # with a link they travel over it, checked all the same
         if "link" in config.modules:
             extra["instructions"] = instructions
         else:
-            initial = as_blackboard
+            initial = given
     return mission, config, overrides, initial, extra
+
+
+def _hint_world(config, overrides: dict, world_driver) -> tuple | None:
+    """(simulated driver class, settings) whose map hints the run starts with, or None."""
+    if world_driver:
+        return world_driver[0], dict(world_driver[1])
+    driver = config.modules["driver"]
+    if not issubclass(driver.cls, SimulatedDriver):
+        return None
+    return driver.cls, {**driver.settings, **overrides.get("driver", {})}
 
 
 def _world_driver(args, registry, config, robot_path: str, need_sim: bool) -> list | None:
@@ -69,17 +80,13 @@ def _world_driver(args, registry, config, robot_path: str, need_sim: bool) -> li
             f"(add --fake-sysfs for an EV3 config, or use 'istallion run')")])
     if not fake_sysfs:
         return None
-    sims = {n: c for n, c in registry.modules["driver"].items() if issubclass(c, SimulatedDriver)}
-    if not sims:
-        raise IStallionError("--fake-sysfs needs a simulator driver plugin (none is installed)")
     if issubclass(driver.cls, SimulatedDriver):
         raise IStallionError(f"--fake-sysfs: '{robot_path}' already uses a simulated driver "
                              f"('{driver.use}'); give an EV3 config, e.g. missions/robots/ev3.yaml")
-    sim_cls = sims["sim"] if "sim" in sims else sims[sorted(sims)[0]]
-    return [sim_cls, {}]
+    return [simulator_class(registry), {}]
 
 
-def _driver_options(args, registry, config, world_driver, overrides: dict) -> None:
+def _driver_options(args, config, world_driver, overrides: dict) -> None:
     """--seed, --field and --view: settings of the (simulating) driver."""
     target = world_driver[0] if world_driver else config.modules["driver"].cls
     settings = {p.name for p in target.SETTINGS}
@@ -92,10 +99,6 @@ def _driver_options(args, registry, config, world_driver, overrides: dict) -> No
         if key not in settings:
             raise IStallionError(f"--{opt.replace('_flag', '')}: the '{target.NAME}' driver has no "
                                  f"'{key}' setting")
-        if key == "field":
-            errors = check_file(value, registry)
-            if errors:
-                raise SourceErrors(errors)
         if world_driver:
             world_driver[1][key] = value
         else:
@@ -178,7 +181,9 @@ def run_mission(args, registry, simulate: bool) -> int:
                     overrides=overrides, realtime=not simulate or getattr(args, "realtime", False),
                     seed=seed, max_time_s=getattr(args, "max_time", None),
                     instructions=extra.get("instructions"), world_driver=extra.get("world_driver"))
-    result = runner.run()
+    watch = simulate and sys.stderr.isatty()  # a terminal, never a pipe or a test's capture
+    with Progress(lambda: _progress_text(runner), sys.stderr) if watch else contextlib.nullcontext():
+        result = runner.run()
     summary = _summary(args.mission, mission, result, seed, config)
     with open(os.path.join(out, "summary.json"), "w", encoding="utf-8") as fh:
         json.dump(summary, fh, indent=2, sort_keys=True)
@@ -191,11 +196,7 @@ def run_mission(args, registry, simulate: bool) -> int:
             outputs += [os.path.basename(p) for p in simulator.write_outputs(out, result.history)]
         except Exception as exc:  # a picture must never cost the recorded run
             print(f"istallion: could not draw the trajectory: {exc}", file=sys.stderr)
-    line = f"{mission.name}: {result.status} ({result.reason}) in {result.sim_time_s:.1f} s"
-    if "error" in summary and result.ticks:
-        line += (f"; final error {summary['error']['position_cm']:.2f} cm, "
-                 f"{summary['error']['heading_deg']:.2f}°")
-    print(line)
+    print(result_line(mission.name, result, summary))
     print(f"wrote {', '.join(os.path.join(out, o) for o in outputs)}")
     if result.errors:
         for e in result.errors:
@@ -203,6 +204,103 @@ def run_mission(args, registry, simulate: bool) -> int:
     if not result.started:
         return EXIT_BAD_INPUT
     return EXIT_OK if result.success else EXIT_FAILED
+
+
+def result_line(name: str, result, summary: dict) -> str:
+    """The run's one line: status, reason, time; the final pose error only when the
+    estimate is meant to be in the field frame (localized, or started at a known pose)."""
+    line = f"{name}: {result.status} ({result.reason}) in {result.sim_time_s:.1f} s"
+    if "error" in summary and result.ticks and result.pose_known:
+        line += (f"; final error {summary['error']['position_cm']:.2f} cm, "
+                 f"{summary['error']['heading_deg']:.2f}°")
+    return line
+
+
+def _progress_text(runner) -> str:
+    """Simulated time and what is running, read from the runner without changing it."""
+    now = runner.clock.now()
+    tip = runner.root.tip()
+    running = f", running '{tip.name}'" if tip is not None else ""
+    return f"istallion sim: {now:.1f} s simulated{running}"
+
+
+class Progress:
+    """A progress line on a terminal while a long simulation runs: `describe()`
+    every PROGRESS_EVERY_S once PROGRESS_AFTER_S of wall time have passed, written
+    over itself, cleared at the end. Meanwhile sys.stderr clears the line before
+    any other message, so the two never mix. It only reads: the run is the same."""
+
+    def __init__(self, describe, stream, after_s: float | None = None, every_s: float | None = None):
+        self.describe, self.stream = describe, stream
+        self.after_s = PROGRESS_AFTER_S if after_s is None else after_s
+        self.every_s = PROGRESS_EVERY_S if every_s is None else every_s
+        self._lock = threading.Lock()
+        self._shown = False
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._loop, name="istallion progress", daemon=True)
+
+    def __enter__(self) -> "Progress":
+        self._saved, self._t0 = sys.stderr, time.perf_counter()
+        sys.stderr = _ClearingStream(self)
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self._stop.set()
+        self._thread.join()
+        sys.stderr = self._saved
+        with self._lock:
+            self._clear()
+
+    def _loop(self) -> None:
+        while not self._stop.wait(self.every_s):
+            if time.perf_counter() - self._t0 >= self.after_s:
+                self.show()
+
+    def show(self) -> None:
+        try:
+            text = self.describe()
+        except Exception:  # the run is not built yet, or between two states: the next time
+            return
+        with self._lock:
+            self.stream.write(CLEAR_LINE + text)
+            self.stream.flush()
+            self._shown = True
+
+    def write_through(self, text: str) -> int:
+        """Another message: the progress line cleared first."""
+        with self._lock:
+            self._clear()
+            return self.stream.write(text)
+
+    def _clear(self) -> None:
+        if self._shown:
+            self.stream.write(CLEAR_LINE)
+            self.stream.flush()
+            self._shown = False
+
+
+class _ClearingStream:
+    """sys.stderr while a progress line shows."""
+
+    def __init__(self, progress: Progress):
+        self._progress = progress
+
+    def write(self, text: str) -> int:
+        return self._progress.write_through(text)
+
+    def flush(self) -> None:
+        self._progress.stream.flush()
+
+    def isatty(self) -> bool:
+        return True
+
+    def fileno(self) -> int:
+        return self._progress.stream.fileno()
+
+    @property
+    def encoding(self) -> str:
+        return self._progress.stream.encoding
 
 
 def cmd_sim(args, registry) -> int:
@@ -213,11 +311,11 @@ def cmd_run(args, registry) -> int:
     return run_mission(args, registry, simulate=False)
 
 
-
 def _run_options(sp, sim: bool) -> None:
     """The options `sim` and `run` share (and those only a simulation takes)."""
     sp.add_argument("mission")
-    sp.add_argument("--robot", help=f"robot config (default {DEFAULT_ROBOT})")
+    sp.add_argument("--robot", help=f"robot config (default {DEFAULT_ROBOT})" if sim else
+                    "the robot's config (required)")
     sp.add_argument("--out", help="output folder (default out/MISSION)")
     sp.add_argument("--instructions", help="instructions file (parameters, waypoints)")
     sp.add_argument("--max-time", type=float, dest="max_time", help="fail after this many seconds")

@@ -9,9 +9,10 @@
       pathfinder: {use: segmented, axis_order: yx}
 
 Checked like a mission file, every problem at once as FILE:LINE:COL.
-`include: sim.yaml` starts from another config: what this file gives
-replaces it (geometry and control key by key, modules role by role; a role
-set to null is removed).
+`include: sim.yaml` starts from another config (beside this file, else one
+of the shipped configs in missions/robots/): what this file gives replaces
+it (geometry and control key by key, modules role by role; a role set to
+null is removed).
 """
 from __future__ import annotations
 
@@ -19,7 +20,7 @@ import os
 from dataclasses import asdict, dataclass, field, fields
 
 from .errors import SourceError, SourceErrors
-from .includes import resolve_include, unknown_top_keys
+from .includes import not_a_mapping, resolve_include, unknown_top_keys
 from .ports import PortError, Setting, check_mapping, did_you_mean
 from .robot import Geometry
 from .roles import ROLES
@@ -125,7 +126,7 @@ def _included(doc, registry, stack: tuple) -> "RobotConfig | None":
 def parse_robot_config(doc, path: str, registry, _stack: tuple = ()) -> RobotConfig:
     errors: list[SourceError] = []
     if not isinstance(doc, dict):
-        raise SourceErrors([Where(path).error("a robot config is a mapping with 'modules'")])
+        raise SourceErrors([Where(path).error(f"a robot config is a mapping with 'modules' ({not_a_mapping(doc)})")])
     errors.extend(unknown_top_keys(doc, path, TOP_KEYS))
     base = _included(doc, registry, _stack + (os.path.realpath(path),))
     geometry = _block(doc, "geometry", GEOMETRY_SETTINGS, path, errors, "geometry")

@@ -11,46 +11,63 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from .includes import unknown_top_keys
+from .includes import not_a_mapping, unknown_top_keys
 from .errors import SourceError, SourceErrors
 from .ports import PortError, Setting, did_you_mean
-from .yamlsrc import Where, load_file, plain, where_item, where_value
+from .yamlsrc import Where, load_file, plain, where_item, where_key, where_value
 
 ITEM_PORTS = {"waypoint": Setting("waypoint", "point", description="a point to visit, in tiles"),
               "fire": Setting("fire", "int", 1, description="balls to fire", min=1)}
 
 
+ITEMS_KEY = "mission_items"  # the blackboard key the items land on (a link's upload lands there too)
+
+
 @dataclass
 class Instructions:
+    """A checked instructions file: `parameters` (key: value), where each
+    value stands (`wheres`) and each key (`key_wheres`), the `items` in order
+    and where each stands (`item_wheres`)."""
+
     path: str
     parameters: dict = field(default_factory=dict)
     wheres: dict = field(default_factory=dict)
     items: list = field(default_factory=list)
+    key_wheres: dict = field(default_factory=dict)
+    item_wheres: list = field(default_factory=list)
+    items_where: Where | None = None
+
+    def check(self, mission) -> tuple[dict, list]:
+        """(the blackboard values the instructions give, typed like the mission's
+        initial values; every problem). A value that does not fit is left out."""
+        errors, out = [], {}
+        for key, value in self.parameters.items():
+            if key not in mission.blackboard:
+                errors.append(self.key_wheres.get(key, self.wheres[key]).error(
+                    f"the mission '{mission.name}' has no parameter '{key}'{did_you_mean(key, mission.blackboard)}"))
+                continue
+            ok, v = _like(mission.blackboard[key], value, key, self.wheres[key], errors)
+            if ok:
+                out[key] = v
+        if self.items:
+            if ITEMS_KEY not in mission.blackboard:
+                errors.append((self.items_where or Where(self.path)).error(
+                    f"the mission '{mission.name}' takes no items (it declares no '{ITEMS_KEY}' key)"))
+            out[ITEMS_KEY] = self.items
+        return out, errors
 
     def blackboard(self, mission, path: str | None = None) -> dict:
         """The parameters as blackboard values, checked against the mission's keys."""
-        errors, out = [], {}
-        for key, value in self.parameters.items():
-            w = self.wheres[key]
-            if key not in mission.blackboard:
-                errors.append(w.error(f"the mission '{mission.name}' has no parameter '{key}'"
-                                      f"{did_you_mean(key, mission.blackboard)}"))
-                continue
-            out[key] = _like(mission.blackboard[key], value, key, w, errors)
-        if self.items:
-            if "mission_items" not in mission.blackboard:
-                errors.append(Where(self.path).error(f"the mission '{mission.name}' takes no items "
-                                                     "(it declares no 'mission_items' key)"))
-            out["mission_items"] = self.items
+        out, errors = self.check(mission)
         if errors:
             raise SourceErrors(errors)
         return out
 
 
-def _like(initial, value, key, w, errors):
-    """Coerce a value to the type of the mission's initial value."""
+def _like(initial, value, key, w, errors) -> tuple[bool, object]:
+    """(fits, the value coerced to the type of the mission's initial value)."""
     if initial is None:
-        return value
+        return True, value
     if isinstance(initial, bool):
         kind = "bool"
     elif isinstance(initial, int):
@@ -65,10 +82,10 @@ def _like(initial, value, key, w, errors):
         kind = "any"
     try:
         v = Setting(key, kind).coerce(value)
-        return list(v) if kind == "point" else v
+        return True, (list(v) if kind == "point" else v)
     except PortError as exc:
         errors.append(w.error(str(exc)))
-        return initial
+        return False, initial
 
 
 TOP_KEYS = ("parameters", "items")
@@ -82,7 +99,8 @@ def load_instructions(path: str) -> Instructions:
     errors = []
     ins = Instructions(path)
     if not isinstance(doc, dict):
-        raise SourceErrors([Where(path).error("instructions are a mapping with 'parameters' and 'items'")])
+        raise SourceErrors([Where(path).error(f"instructions are a mapping with 'parameters' and 'items' "
+                                              f"({not_a_mapping(doc)})")])
     errors.extend(unknown_top_keys(doc, path, TOP_KEYS))
     params = doc.get("parameters") or {}
     if not isinstance(params, dict):
@@ -91,7 +109,9 @@ def load_instructions(path: str) -> Instructions:
     for k, v in params.items():
         ins.parameters[str(k)] = plain(v)
         ins.wheres[str(k)] = where_value(params, k, path)
+        ins.key_wheres[str(k)] = where_key(params, k, path)
     items = doc.get("items") or []
+    ins.items_where = where_key(doc, "items", path)
     if not isinstance(items, list):
         errors.append(where_value(doc, "items", path).error("'items' is a list"))
         items = []
@@ -107,6 +127,7 @@ def load_instructions(path: str) -> Instructions:
             errors.append(where_value(item, kind, path).error(str(exc)))
             continue
         ins.items.append({"kind": kind, "point": list(v)} if kind == "waypoint" else {"kind": kind, "count": v})
+        ins.item_wheres.append(where_value(item, kind, path))
     if errors:
         raise SourceErrors(errors)
     return ins

@@ -7,13 +7,15 @@ docs/missions.md.
 from __future__ import annotations
 
 import os
+import re
+import string
 from dataclasses import dataclass, field
 from typing import Any
 
 import py_trees
 
 from .errors import SourceError, SourceErrors
-from .includes import resolve_include, unknown_top_keys
+from .includes import not_a_mapping, resolve_include, unknown_top_keys
 from .nodes import ALL as NODE_KINDS
 from .ports import Output, Port, PortError, Ref, check_mapping, did_you_mean, outside
 from .yamlsrc import Where, load_file, plain, where_item, where_key, where_of, where_value
@@ -21,6 +23,10 @@ from .yamlsrc import Where, load_file, plain, where_item, where_key, where_of, w
 TOP_KEYS = ("mission", "description", "blackboard", "include", "subtrees", "root")
 NAME_PORT = Port("name", "str", "", description="the node's name in traces and pictures", allow_ref=False)
 SPECIAL = ("subtree", "include")
+# node types with a parameter naming a blackboard key they read (a name, not a ${ref}): it must be set
+KEY_PARAMS = {"check": "key", "guard": "key"}
+# node types with a text parameter whose {key} placeholders are blackboard keys
+TEXT_PARAMS = {"log": "message"}
 
 
 @dataclass
@@ -46,8 +52,12 @@ class Mission:
     """A checked mission file, ready to build a fresh tree for each run.
 
     `blackboard` holds the initial values (included files' first, this
-    file's own over them); `requires` the roles its behaviours need; `writes`
-    every blackboard key a node of the tree writes (its outputs).
+    file's own over them); `requires` the roles its behaviours need (with
+    `requires_at`, role -> (where, node type) of the first node needing it);
+    `writes` every blackboard key a node of the tree writes (its outputs).
+    `refs` (where, port, Ref, node type) and `bounded` (where, port, value or
+    Ref, node type) let a run's values be checked again once the world and
+    the instructions are known (`cli_files.check_combination`).
     """
 
     path: str
@@ -57,6 +67,9 @@ class Mission:
     root: NodeSpec
     requires: set
     writes: set = field(default_factory=set)
+    requires_at: dict = field(default_factory=dict)
+    refs: list = field(default_factory=list)
+    bounded: list = field(default_factory=list)
 
     def node_count(self) -> int:
         return self.root.count()
@@ -89,10 +102,12 @@ class _Loader:
     def __init__(self, registry, extra_keys=()):
         self.registry = registry
         self.errors: list[SourceError] = []
-        self.refs: list[tuple[Where, Port, Ref]] = []
+        self.refs: list[tuple[Where, Port, Ref, str]] = []  # (where, port, reference, node type)
         self.written: set[str] = set(extra_keys)
-        self.requires: set[str] = set()
+        self.requires: dict[str, tuple] = {}  # role -> (where, node type) of the first node needing it
         self.bounded: list = []  # (where, port, value or Ref, node type): points with a `within` bound
+        self.reads: list = []    # (where, node type, parameter, key): keys read by name (check, guard)
+        self.texts: list = []    # (where, node type, parameter, text): {key} placeholders (log)
 
     # -- files -------------------------------------------------------------
     def load(self, path: str, stack: tuple = ()) -> dict | None:
@@ -104,8 +119,8 @@ class _Loader:
             self.errors.append(exc)
             return None
         if not isinstance(doc, dict):
-            self.errors.append(Where(path).error("a mission file is a mapping with a 'root' node"
-                                                 + ("" if doc is not None else " (the file is empty)")))
+            self.errors.append(Where(path).error(f"a mission file is a mapping with a 'root' node "
+                                                 f"({not_a_mapping(doc)})"))
             return None
         self.errors.extend(unknown_top_keys(doc, path, TOP_KEYS))
         pieces = {"path": path, "doc": doc, "blackboard": {}, "subtrees": {}, "stack": stack + (real,)}
@@ -215,13 +230,15 @@ class _Loader:
         ports = (NAME_PORT,) + tuple(cls.PORTS)
         checked = check_mapping(body, ports, path, type_, where=body_w)
         self.errors.extend(checked.errors)
-        self.collect_refs(body, cls.PORTS, checked.refs, path, body_w)
+        self.collect_refs(body, cls.PORTS, checked.refs, path, body_w, type_)
+        self.collect_names(type_, body, path)
         for port in cls.PORTS:  # points to check against the field size once it is known
             if port.within and isinstance(body, dict) and port.name in body:
                 value = checked.refs.get(port.name) or checked.values.get(port.name)
                 if value is not None:
                     self.bounded.append((where_value(body, port.name, path), port, value, type_))
-        self.requires.update(cls.REQUIRES)
+        for role in cls.REQUIRES:
+            self.requires.setdefault(role, (tw, type_))
         for port in cls.PORTS:  # the keys this node writes (its outputs, as the mission maps them)
             if isinstance(port, Output) and isinstance(checked.values.get(port.name), str):
                 self.written.add(checked.values[port.name])
@@ -238,6 +255,7 @@ class _Loader:
         body = body if body is not None else {}
         checked = check_mapping(body, ports, path, type_, where=body_w, ignore=(child_key,))
         self.errors.extend(checked.errors)
+        self.collect_names(type_, body, path)
         name = checked.values.pop("name", "") or type_
         spec = NodeSpec(type_, kind.kind, name, tw, checked.values, node_kind=kind)
         raw_children = body.get(child_key)
@@ -300,11 +318,20 @@ class _Loader:
             return None
         return NodeSpec("subtree", "subtree", sub["name"], w, children=[root])
 
-    def collect_refs(self, body, ports, refs, path, body_w):
+    def collect_refs(self, body, ports, refs, path, body_w, type_):
         by_name = {p.name: p for p in ports}
         for k, ref in refs.items():
             w = where_value(body, k, path) if isinstance(body, dict) else body_w
-            self.refs.append((w, by_name[k], ref))
+            self.refs.append((w, by_name[k], ref, type_))
+
+    def collect_names(self, type_, body, path):
+        """Keys a node reads by name and texts with {key} placeholders, checked once every key is known."""
+        if not isinstance(body, dict):
+            return
+        for table, out in ((KEY_PARAMS, self.reads), (TEXT_PARAMS, self.texts)):
+            param = table.get(type_)
+            if param is not None and isinstance(body.get(param), str):
+                out.append((where_value(body, param, path), type_, param, body[param]))
 
 
 def load_mission(path: str, registry, extra_keys=()) -> Mission:
@@ -317,7 +344,25 @@ def load_mission(path: str, registry, extra_keys=()) -> Mission:
     if pieces is not None:
         blackboard.update(pieces["blackboard"])
     known = set(blackboard) | loader.written
-    for w, port, ref in loader.refs:
+    _check_refs(loader, blackboard, known)
+    _check_bounded(loader, blackboard)
+    _check_names(loader, known)
+    if loader.errors:
+        raise SourceErrors(sorted_errors(loader.errors))
+    return Mission(path=path, name=pieces["name"], description=str(pieces["doc"].get("description", "")),
+                   blackboard=blackboard, root=root, requires=set(loader.requires),
+                   writes=set(loader.written) - set(extra_keys), requires_at=dict(loader.requires),
+                   refs=list(loader.refs), bounded=list(loader.bounded))
+
+
+def _never_set(key: str, known) -> str:
+    hint = did_you_mean(key, known) or " (declare it under 'blackboard:', or write it with a node's output)"
+    return f"which is never set{hint}"
+
+
+def _check_refs(loader: _Loader, blackboard: dict, known: set) -> None:
+    """Every `${key}` names a key something sets, whose initial value fits the port."""
+    for w, port, ref, _type in loader.refs:
         if ref.key not in known:
             loader.errors.append(w.error(f"'{port.name}' refers to blackboard key '{ref.key}', which is "
                                          f"never set{did_you_mean(ref.key, known)} (declare it under "
@@ -328,6 +373,10 @@ def load_mission(path: str, registry, extra_keys=()) -> Mission:
             except PortError as exc:
                 loader.errors.append(w.error(f"'{port.name}' refers to '{ref.key}' whose initial value "
                                              f"does not fit: {exc}"))
+
+
+def _check_bounded(loader: _Loader, blackboard: dict) -> None:
+    """Points with a `within` bound lie inside the field size the blackboard gives."""
     for w, port, value, type_ in loader.bounded:
         bound = blackboard.get(port.within)
         if isinstance(value, Ref):
@@ -339,14 +388,32 @@ def load_mission(path: str, registry, extra_keys=()) -> Mission:
         why = outside(port, value, bound) if value is not None else None
         if why:
             loader.errors.append(w.error(f"{type_}: {why}"))
-    if loader.errors:
-        raise SourceErrors(_sorted(loader.errors))
-    return Mission(path=path, name=pieces["name"], description=str(pieces["doc"].get("description", "")),
-                   blackboard=blackboard, root=root, requires=loader.requires,
-                   writes=set(loader.written) - set(extra_keys))
 
 
-def _sorted(errors):
+def _check_names(loader: _Loader, known: set) -> None:
+    """Keys read by name (check, guard) and {key} placeholders (log) name keys something sets."""
+    for w, type_, param, key in loader.reads:
+        if key not in known:
+            loader.errors.append(w.error(f"{type_}: '{param}' is blackboard key '{key}', {_never_set(key, known)}"))
+    for w, type_, param, text in loader.texts:
+        try:
+            fields = [f for _, f, _, _ in string.Formatter().parse(text) if f is not None]
+        except ValueError as exc:
+            loader.errors.append(w.error(f"{type_}: '{param}' is not text with {{key}} placeholders: {exc} "
+                                         f"(write '{{{{' and '}}}}' for a brace)"))
+            continue
+        for f in fields:
+            key = re.split(r"[.\[]", f, maxsplit=1)[0]
+            if not key or key.isdigit():
+                loader.errors.append(w.error(f"{type_}: '{{{f}}}' in '{param}' names no blackboard key "
+                                             f"(write '{{KEY}}' with the key's name)"))
+            elif key not in known:
+                loader.errors.append(w.error(f"{type_}: '{{{f}}}' in '{param}' is blackboard key '{key}', "
+                                             f"{_never_set(key, known)}"))
+
+
+def sorted_errors(errors):
+    """By file, line and column, each message once."""
     seen, out = set(), []
     for e in sorted(errors, key=lambda e: (e.path, e.line, e.col)):
         if str(e) not in seen:

@@ -207,8 +207,12 @@ def _point(name: str, value: Any) -> tuple[float, float]:
 
 
 def _did_you_mean(word: str, options) -> str:
-    close = difflib.get_close_matches(word, list(options), n=1, cutoff=0.6)
-    return f" (did you mean '{close[0]}'?)" if close else ""
+    close = difflib.get_close_matches(word, list(options), n=3, cutoff=0.6)
+    if not close:
+        return ""
+    # of equally close names, one made of the word's own characters: '=' suggests '==', not '>='
+    best = max(close, key=lambda c: (difflib.SequenceMatcher(None, c, word).ratio(), set(c) <= set(word)))
+    return f" (did you mean '{best}'?)"
 
 
 did_you_mean = _did_you_mean

@@ -30,6 +30,7 @@ class ConfigKind:
     top_key: str
     check: Callable[[str], list]  # path -> list[SourceError]
     description: str = ""
+    keys: tuple = ()  # the keys found under top_key, to recognise a file written without it
 
 
 @dataclass

@@ -62,3 +62,37 @@ def test_include_errors(tmp_path, capsys):
     assert "b.yaml:1:10: include cycle: a.yaml → b.yaml → a.yaml" in err
     assert "c.yaml:1:10: included robot config 'nope.yaml' does not exist" in err
     assert "e.yaml:3:3: unknown role 'odometr'" in err   # a problem in the included file, at its place
+
+
+def test_include_outside_the_repository_finds_the_shipped_configs(tmp_path, monkeypatch, capsys,
+                                                                  istallion_registry):
+    from executive.config import load_robot_config
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "myrobot.yaml").write_text("robot: mine\ninclude: sim.yaml\nmodules:\n  pathfinder: {use: astar}\n")
+    mine = load_robot_config(str(tmp_path / "myrobot.yaml"), istallion_registry)
+    assert mine.name == "mine" and mine.modules["pathfinder"].use == "astar"
+    assert mine.modules["navigator"].use == "heading_hold"  # from missions/robots/sim.yaml
+    assert main(["validate", "myrobot.yaml"]) == 0, capsys.readouterr().err
+    # a name found neither beside the file nor among the shipped configs says where it looked
+    (tmp_path / "other.yaml").write_text("include: sim2.yaml\nmodules:\n  pathfinder: {use: astar}\n")
+    assert main(["validate", "-q", "other.yaml"]) == 2
+    err = capsys.readouterr().err
+    assert "other.yaml:1:10: included robot config 'sim2.yaml' does not exist (looked beside the file and in " \
+           f"{os.path.join(ROOT, 'missions', 'robots')})" in err, err
+
+
+def test_a_file_beside_wins_over_a_shipped_one(tmp_path, istallion_registry):
+    from executive.config import load_robot_config
+
+    (tmp_path / "sim.yaml").write_text("robot: local-sim\nmodules:\n  driver: {use: sim}\n")
+    (tmp_path / "mine.yaml").write_text("include: sim.yaml\n")
+    mine = load_robot_config(str(tmp_path / "mine.yaml"), istallion_registry)
+    assert mine.name == "local-sim" and "navigator" not in mine.modules
+
+
+def test_one_search_path_for_the_shipped_files():
+    from executive import cli_files, cli_run, includes
+
+    assert includes.REPO == ROOT and cli_files.REPO is includes.REPO and "REPO" not in vars(cli_run)
+    assert includes.shipped("robot config") == (os.path.join(ROOT, "missions", "robots"),)

@@ -19,6 +19,15 @@ def expectation(path):
     return (file_name or os.path.basename(path)), int(line), int(col), text.strip()
 
 
+def arguments(path) -> list[str]:
+    """The command-line options a golden file is validated with: a second line
+    '# args: --kind mission' (paths in it are relative to the golden's folder)."""
+    with open(path, encoding="utf-8") as fh:
+        fh.readline()
+        second = fh.readline()
+    return second.split()[2:] if second.startswith("# args:") else []
+
+
 def test_there_are_at_least_twenty_distinct_bad_files():
     assert len(BAD) >= 20
     assert len({expectation(p)[3].split("'")[0] for p in BAD}) >= 20
@@ -27,7 +36,7 @@ def test_there_are_at_least_twenty_distinct_bad_files():
 @pytest.mark.parametrize("path", BAD, ids=[os.path.basename(p) for p in BAD])
 def test_bad_file_reports_place_and_reason(path, capsys):
     file_name, line, col, text = expectation(path)
-    code = main(["validate", "-q", path])
+    code = main(["validate", "-q", path, *arguments(path)])
     err = capsys.readouterr().err
     assert code == 2
     assert "Traceback" not in err

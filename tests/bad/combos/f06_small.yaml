@@ -1,0 +1,2 @@
+field:
+  size_tiles: [6, 6]

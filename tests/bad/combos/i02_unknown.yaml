@@ -1,0 +1,3 @@
+parameters:
+  pause_s: 0.2
+  pause_sec: 0.5

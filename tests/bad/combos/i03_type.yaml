@@ -1,0 +1,2 @@
+parameters:
+  pause_s: fast

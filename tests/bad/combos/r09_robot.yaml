@@ -1,0 +1,3 @@
+robot: small
+modules:
+  driver: {use: sim}

@@ -1,0 +1,2 @@
+# expect: 1:1 the top level is a list, not a mapping (a mission, robot config, instructions or field file is a YAML mapping)
+- success

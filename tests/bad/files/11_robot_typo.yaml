@@ -1,0 +1,3 @@
+# expect: 2:1 unknown top-level key 'modueles' (did you mean 'modules'?)
+modueles:
+  driver: {use: sim}

@@ -1,0 +1,6 @@
+# expect: 5:1 unknown top-level key 'parameters' (known: mission, description, blackboard, include, subtrees, root)
+blackboard:
+  balls: 3
+root: success
+parameters:
+  balls: 2
