@@ -1,8 +1,10 @@
 """`istallion sweep`: many simulated trials in parallel."""
 from __future__ import annotations
 
+import argparse
 import json
 import os
+import shlex
 import sys
 import time
 
@@ -14,25 +16,21 @@ from .roles import SimulatedDriver
 def cmd_sweep(args, registry) -> int:
     from .sweep import TrialSpec, print_table, run_sweep, summarize, write_sweep
 
-    if args.n < 1:
-        raise IStallionError("-n must be at least 1")
-    if args.jobs < 1:
-        raise IStallionError("--jobs must be at least 1")
+    _check_numbers(args)
+    _check_sets(args)
     args.instructions = None
     mission, config, overrides, _, _ = _load_run_inputs(args, registry, need_sim=True)
     robot = args.robot or default_robot()
-    driver = config.modules["driver"].cls
-    sweep_settings = dict(driver.SWEEP_SETTINGS) if issubclass(driver, SimulatedDriver) else {}
+    sweep_settings = _sweep_settings(args, config.modules["driver"].cls)
+    # the sweep's own settings first, the user's (--field, --set) over them: the user wins
     trial_overrides = {role: dict(v) for role, v in overrides.items()}
-    trial_overrides.setdefault("driver", {}).update(sweep_settings)
+    trial_overrides["driver"] = {**sweep_settings, **overrides.get("driver", {})}
     trial_overrides["driver"].pop("seed", None)
     field = trial_overrides["driver"].pop("field", None)
     out = args.out or os.path.join("out", "sweep_" + os.path.splitext(os.path.basename(args.mission))[0])
-    sets = "".join(f" --set driver.{k}={json.dumps(v)}" for k, v in sweep_settings.items())
-    sets += "".join(f" --set {x}" for x in (args.set or []))
-    command = f"istallion sim {args.mission} --robot {robot}" + (f" --field {field}" if field else "") + sets
+    command = _reproduce_command(args, robot, sweep_settings, overrides.get("driver", {}))
     specs = [TrialSpec(os.path.abspath(args.mission), os.path.abspath(robot), args.seed + i, trial_overrides,
-                       os.path.abspath(field) if field else None, max_error_cm=args.max_error_cm,
+                       _abspath(field), max_error_cm=args.max_error_cm,
                        min_hits=args.min_hits) for i in range(args.n)]
     t0 = time.perf_counter()
     records: list = []
@@ -42,8 +40,7 @@ def cmd_sweep(args, registry) -> int:
     except KeyboardInterrupt:  # keep what finished
         interrupted = True
     s = summarize(mission.name, records, time.perf_counter() - t0, args.jobs, command)
-    s["seed"] = args.seed
-    s["command"] = command
+    s.update(seed=args.seed, command=command, cwd=os.getcwd(), min_success=args.min_success)
     if interrupted:
         s["interrupted"] = True
         print(f"istallion: interrupted after {len(records)} of {len(specs)} trials; writing those",
@@ -52,24 +49,92 @@ def cmd_sweep(args, registry) -> int:
     if records:
         print_table(s)
         print(f"wrote {', '.join(paths)}")
-    return EXIT_FAILED if interrupted else EXIT_OK
+    if interrupted:
+        return EXIT_FAILED
+    if not records or len([r for r in records if r["success"]]) < args.min_success * len(records):
+        sys.stdout.flush()  # after the table, also when both go to one file
+        print(f"istallion: success rate {100 * s['success_rate']:.1f} % is below --min-success "
+              f"{100 * args.min_success:g} %", file=sys.stderr)
+        return EXIT_FAILED
+    return EXIT_OK
+
+
+def _abspath(field: str | None) -> str | None:
+    """A field as the workers (maybe on other machines) find it; a name the driver looks up
+    itself (in the repository) stays as it is."""
+    return os.path.abspath(field) if field and os.path.exists(field) else field
+
+
+def _check_numbers(args) -> None:
+    if args.n < 1:
+        raise IStallionError("-n must be at least 1")
+    if args.jobs < 1:
+        raise IStallionError("--jobs must be at least 1")
+    if not 0.0 <= args.min_success <= 1.0:  # also refuses nan
+        raise IStallionError(f"--min-success is a fraction between 0 and 1 (e.g. 0.95 for 95 %), "
+                             f"got {args.min_success:g}")
+
+
+def _check_sets(args) -> None:
+    """A trial's seed is the sweep's to give (--seed + i): a --set of it would not reproduce."""
+    for item in args.set or []:
+        if item.split("=", 1)[0].strip() == "driver.seed":
+            raise IStallionError(f"--set {item}: trial i of a sweep has the seed --seed + i; give --seed instead")
+
+
+def _sweep_settings(args, driver) -> dict:
+    """What a randomized trial changes (the driver's SWEEP_SETTINGS), when the trials are
+    randomized: with --randomize, or by default when no --field is given."""
+    randomize = args.randomize if args.randomize is not None else not args.field
+    if not randomize:
+        return {}
+    settings = dict(driver.SWEEP_SETTINGS) if issubclass(driver, SimulatedDriver) else {}
+    if not settings and args.randomize:
+        raise IStallionError(f"--randomize: the '{driver.NAME}' driver has no randomized trials "
+                             f"(its SWEEP_SETTINGS are empty)")
+    return settings
+
+
+def _reproduce_command(args, robot: str, sweep_settings: dict, user_driver: dict) -> str:
+    """The `istallion sim` command that reruns a trial (with --seed added), quoted for a shell:
+    the sweep's own settings the user did not set, then the user's --field and --set as given."""
+    words = ["istallion", "sim", args.mission, "--robot", robot]
+    if args.field:
+        words += ["--field", args.field]
+    for key, value in sweep_settings.items():
+        if key not in user_driver:
+            words += ["--set", f"driver.{key}={json.dumps(value)}"]
+    for item in args.set or []:
+        words += ["--set", item]
+    return shlex.join(words)
 
 
 def _sweep_parser(sub) -> None:
-    sw = sub.add_parser("sweep", help="N randomized simulated trials in parallel")
+    sw = sub.add_parser(
+        "sweep", help="N simulated trials in parallel (random layouts, or a given field)",
+        description="Run N simulated trials of a mission in parallel; trial i has seed SEED+i. "
+                    "Exits 1 when the success rate is below --min-success (or the sweep was interrupted), "
+                    "2 on bad input.")
     sw.add_argument("mission")
     sw.add_argument("-n", type=int, default=20, help="number of trials (default 20)")
     sw.add_argument("--jobs", "-j", type=int, default=os.cpu_count() or 1, help="worker processes")
     sw.add_argument("--seed", type=int, default=1, help="seed of the first trial (trial i: seed+i)")
     sw.add_argument("--robot", help=f"robot config (default {DEFAULT_ROBOT})")
-    sw.add_argument("--field", help="field file (default: each trial's randomized layout)")
+    sw.add_argument("--field", help="field file: every trial runs on its layout (obstacles, targets, start "
+                    "rule), varying only what the field leaves random (start pose, noise)")
+    sw.add_argument("--randomize", action=argparse.BooleanOptionalAction, default=None,
+                    help="each trial draws a random layout from its seed (on the field's size); the default "
+                         "without --field; --no-randomize without --field: every trial on the robot config's field")
     sw.add_argument("--out", help="output folder (default out/sweep_MISSION)")
-    sw.add_argument("--set", action="append", metavar="ROLE.KEY=VALUE", help="a module setting for every trial")
+    sw.add_argument("--set", action="append", metavar="ROLE.KEY=VALUE",
+                    help="a module setting for every trial; it wins over the sweep's own (driver.randomize)")
     sw.add_argument("--scheduler", help="run on a Dask cluster at this address (the dask extra)")
     sw.add_argument("--max-error-cm", type=float, default=5.0, dest="max_error_cm",
                     help="a trial whose final estimate is further than this from the truth fails (default 5)")
     sw.add_argument("--min-hits", type=int, default=0, dest="min_hits",
                     help="a trial with fewer hits on the target fails (default 0)")
+    sw.add_argument("--min-success", type=float, default=0.95, dest="min_success", metavar="FRACTION",
+                    help="exit 1 when fewer trials than this fraction succeed (default 0.95)")
     sw.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     sw.set_defaults(func=cmd_sweep)
 

@@ -66,6 +66,12 @@ class OnSimulatedWorld(SimulatedDriver):
     def map_hints(self) -> dict:
         return self.world_driver.map_hints()
 
+    def start_pose(self) -> Pose | None:
+        return self.world_driver.start_pose()
+
+    def layout(self) -> dict:
+        return self.world_driver.layout()
+
     def write_outputs(self, out_dir: str, history: dict) -> list[str]:
         return self.world_driver.write_outputs(out_dir, history)
 

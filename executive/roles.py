@@ -586,6 +586,19 @@ class SimulatedDriver(Driver):
         """Blackboard values the world knows (start corner, field size, …)."""
         return {}
 
+    def start_pose(self) -> Optional[Pose]:
+        """Where the world says the robot starts, when it fixes that (a field's
+        `start: {pose: …}`: the nominal pose, whatever placement error the world
+        then adds), else None. The loop starts the odometer there, so a mission
+        that does not localize still knows where it is."""
+        return None
+
+    def layout(self) -> dict:
+        """The world's layout as plain data for pictures (a sweep's end poses), in cm:
+        {"size_cm": [w, h], "obstacles": [{"circle": [x, y, r]} | {"polygon": [[x, y], ...]}],
+        "targets": [[x, y, r]], ...}; {} when unknown. Not in the trace."""
+        return {}
+
     def write_outputs(self, out_dir: str, history: dict) -> list[str]:
         """Write the simulator's own outputs (a picture); returns their paths."""
         return []

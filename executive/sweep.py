@@ -1,10 +1,13 @@
-"""Monte Carlo sweeps: N randomized simulated trials in parallel processes.
+"""Monte Carlo sweeps: N simulated trials in parallel processes.
 
-Trial i runs with seed S+i. The driver declares what a randomized trial
+Trial i runs with seed S+i. A randomized sweep (`--randomize`, the default
+without `--field`) applies what the driver declares a randomized trial
 changes (`SWEEP_SETTINGS`, e.g. the simulator's `randomize: true`: start
-corner, pose error, obstacle layout, launch point and target, noise), so the
-engine stays ignorant of worlds. Every trial is reproducible on its own with
-the command recorded for it.
+corner, pose error, obstacle layout, launch point and target), under the
+user's `--set`, so the engine stays ignorant of worlds; on a given field the
+seed varies only what the field leaves random. Every trial is reproducible
+on its own with the command recorded for it. The picture is drawn from plain
+data only: each record carries the driver's `layout()`.
 """
 from __future__ import annotations
 
@@ -49,16 +52,21 @@ def run_trial(spec: TrialSpec) -> dict:
         overrides["driver"]["field"] = spec.field
     trace = os.path.join(spec.trace_dir, f"trial_{spec.seed}.jsonl") if spec.trace_dir else None
     t0 = time.perf_counter()
-    result = Runner(mission, config, trace_path=trace, overrides=overrides, seed=spec.seed).run()
+    runner = Runner(mission, config, trace_path=trace, overrides=overrides, seed=spec.seed)
+    result = runner.run()
+    simulator = runner.robot.simulator if runner.robot is not None else None
     rec = {"seed": spec.seed, "success": result.success, "status": result.status, "reason": result.reason,
            "sim_time_s": result.sim_time_s, "wall_time_s": round(time.perf_counter() - t0, 3),
            "pose_true": result.pose_true, "pose_est": result.pose_est,
            "shots": result.stats.get("shots", 0), "hits": result.stats.get("hits", 0),
-           "collisions": result.stats.get("collisions", 0), "world": result.stats.get("world")}
+           "collisions": result.stats.get("collisions", 0), "world": result.stats.get("world"),
+           # the field as plain data, for the end-pose picture
+           "layout": simulator.layout() if simulator is not None else {}}
     err = pose_error(result.pose_true, result.pose_est)
     if err:
         rec["pos_error_cm"], rec["head_error_deg"] = err
-    rec["tree_success"] = result.success
+    # what `istallion sim` says of the same run; success and reason add the sweep's truth checks
+    rec["tree_success"], rec["tree_reason"] = result.success, result.reason
     if result.success:
         problems = []
         if spec.max_error_cm is not None and rec.get("pos_error_cm") is not None \
@@ -103,7 +111,7 @@ def summarize(mission_name: str, records: list[dict], wall_s: float, jobs: int, 
         if not r["success"]:
             reasons[r["reason"]] = reasons.get(r["reason"], 0) + 1
             out["failures"].append({"seed": r["seed"], "reason": r["reason"],
-                                    "reproduce": f"{command} --seed {r['seed']}"})
+                                    "reproduce": f"{command} --seed {int(r['seed'])}"})
     out["failure_reasons"] = dict(sorted(reasons.items(), key=lambda kv: -kv[1]))
     return out
 
@@ -185,49 +193,139 @@ def plot_sweep(s: dict, path: str) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    fig = sweep_figure(s)
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+
+
+def sweep_figure(s: dict):
+    """The sweep's picture: the position and heading error distributions, and the true
+    end poses on the field (drawn from each record's plain `layout`)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
     recs = s["records"]
-    fig, axes = plt.subplots(1, 3, figsize=(15, 4.8))
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.8), gridspec_kw={"width_ratios": [1, 1, 1.05]})
     for ax, key, label in ((axes[0], "pos_error_cm", "final position error (cm)"),
                            (axes[1], "head_error_deg", "final heading error (°)")):
-        ok = [r[key] for r in recs if r.get(key) is not None and r["success"]]
-        bad = [r[key] for r in recs if r.get(key) is not None and not r["success"]]
-        # the range of the successful trials: one lost robot must not squash the rest
-        # into a single bar; values beyond it are piled in the last bin and named
-        top = max(ok) * 1.25 if ok and max(ok) > 0 else max(bad or [1.0])
-        beyond = [v for v in ok + bad if v > top]
-        clip = lambda vs: [min(v, top) for v in vs]  # noqa: E731
-        ax.hist([clip(ok), clip(bad)], bins=30, range=(0, top), stacked=True,
-                color=["tab:blue", "tab:red"], label=["success", "failure"])
-        p = s["errors"].get(key)
-        if p:
-            ax.axvline(p["p95"], color="k", ls="--", lw=1, label=f"p95 {p['p95']:.2f}")
-        if beyond:
-            ax.text(0.98, 0.6, f"{len(beyond)} beyond {top:.2f}\n(max {max(beyond):.1f}) in the last bin",
-                    transform=ax.transAxes, ha="right", color="tab:red", fontsize=9)
-        ax.set_xlabel(label)
-        ax.set_ylabel("trials")
-        ax.legend()
-    ax = axes[2]
+        _error_histogram(ax, recs, key, label, s["errors"].get(key))
+    _end_poses(axes[2], recs)
+    fig.suptitle(f"{s['mission']}: {s['successes']}/{s['trials']} succeeded")
+    fig.tight_layout()
+    return fig
+
+
+def _bins(n: int) -> int:
+    """As many bins as the data can fill: 5 for 10 trials, 15 for 200, 32 for 1,000."""
+    return int(min(40, max(5, math.ceil(math.sqrt(n)))))
+
+
+def _error_histogram(ax, recs: list, key: str, label: str, p: dict | None) -> None:
+    """Successes and failures stacked, counted in whole trials, on the successes' range:
+    one lost robot must not squash the rest into a single bar; values beyond the range
+    are piled in the last bin and named."""
+    from matplotlib.ticker import MaxNLocator
+
+    ok = [r[key] for r in recs if r.get(key) is not None and r["success"]]
+    bad = [r[key] for r in recs if r.get(key) is not None and not r["success"]]
+    ax.set_xlabel(label)
+    ax.set_ylabel("trials")
+    ax.yaxis.set_major_locator(MaxNLocator(integer=True))
+    if not ok and not bad:
+        ax.text(0.5, 0.5, "no estimate to compare with the truth", transform=ax.transAxes, ha="center")
+        return
+    lo, top = min(ok + bad), max(ok or bad)  # failures beyond the successes' range are piled
+    if top - lo < 1e-9:  # every trial the same: a small range around it
+        lo, top = lo - max(0.5, 0.1 * abs(lo)), top + max(0.5, 0.1 * abs(top))
+    else:
+        top += 0.05 * (top - lo)
+        lo = 0.0 if lo < 0.3 * top else lo - 0.05 * (top - lo)
+    lo = max(lo, 0.0) if min(ok + bad) >= 0 else lo
+    beyond = [v for v in ok + bad if v > top]
+    clip = lambda vs: [min(max(v, lo), top) for v in vs]  # noqa: E731
+    data = [(clip(vs), colour, f"{name} ({len(vs)})") for vs, colour, name in
+            ((ok, "tab:blue", "success"), (bad, "tab:red", "failure")) if vs]
+    counts, _, _ = ax.hist([d[0] for d in data], bins=_bins(len(ok) + len(bad)), range=(lo, top),
+                           stacked=True, color=[d[1] for d in data], label=[d[2] for d in data])
+    ax.set_ylim(0, max(1.0, float(counts.max())) * 1.45)  # headroom: the legend sits above the bars
+    if p and lo <= p["p95"] <= top:
+        ax.axvline(p["p95"], color="k", ls="--", lw=1, label=f"p95 {p['p95']:.2f}")
+    elif p:
+        ax.plot([], [], " ", label=f"p95 {p['p95']:.2f} (off the range)")
+    if beyond:  # said in the legend, which finds a place clear of the bars
+        ax.plot([], [], " ", label=f"{len(beyond)} beyond {top:.2f} (max {max(beyond):.1f}): in the last bin")
+    ax.legend(fontsize=8, loc="best")
+
+
+# at most this many failed trials get their seed written and their obstacles drawn
+_LABELLED_FAILURES = 30
+
+
+def _end_poses(ax, recs: list) -> None:
+    """The true end poses on the field: successes as dots, failures as crosses (with their
+    heading and seed while there are few enough to read)."""
     ok = [r for r in recs if r["success"] and r.get("pose_true")]
     bad = [r for r in recs if not r["success"] and r.get("pose_true")]
-    ax.scatter([r["pose_true"]["x_cm"] for r in ok], [r["pose_true"]["y_cm"] for r in ok], s=8,
-               color="tab:blue", alpha=0.4, label="success: end pose")
-    for r in bad:
+    title = _draw_layouts(ax, recs, bad)
+    dot = 30 if len(recs) <= 50 else 10
+    if ok:
+        ax.scatter([r["pose_true"]["x_cm"] for r in ok], [r["pose_true"]["y_cm"] for r in ok], s=dot,
+                   color="tab:blue", alpha=0.6 if len(ok) <= 50 else 0.3, zorder=3,
+                   label=f"success ({len(ok)}): end pose")
+    labelled = len(bad) <= _LABELLED_FAILURES
+    for r in bad if labelled else []:  # the heading and the seed, while they stay readable
         x, y, th = r["pose_true"]["x_cm"], r["pose_true"]["y_cm"], math.radians(r["pose_true"]["theta_deg"])
-        ax.annotate("", xy=(x + 12 * math.sin(th), y + 12 * math.cos(th)), xytext=(x, y),
+        ax.annotate("", xy=(x + 15 * math.sin(th), y + 15 * math.cos(th)), xytext=(x, y), zorder=4,
                     arrowprops={"arrowstyle": "->", "color": "tab:red"})
-        ax.text(x, y, str(r["seed"]), fontsize=7, color="tab:red")
-    ax.scatter([r["pose_true"]["x_cm"] for r in bad], [r["pose_true"]["y_cm"] for r in bad], s=20,
-               color="tab:red", marker="x", label=f"failure ({len(bad)}): end pose, seed")
+        ax.text(x + 4, y + 4, str(r["seed"]), fontsize=7, color="tab:red", zorder=4)
+    if bad:
+        ax.scatter([r["pose_true"]["x_cm"] for r in bad], [r["pose_true"]["y_cm"] for r in bad], s=24,
+                   color="tab:red", marker="x", zorder=4,
+                   label=f"failure ({len(bad)}): end pose" + (", heading, seed" if labelled else ""))
     ax.set_aspect("equal")
     ax.set_xlabel("x (cm)")
     ax.set_ylabel("y (cm)")
-    ax.legend(loc="upper right", fontsize=8)
-    ax.set_title("end poses (true)")
-    fig.suptitle(f"{s['mission']}: {s['successes']}/{s['trials']} succeeded")
-    fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2, fontsize=8, frameon=False)
+    ax.set_title(title, fontsize=10)
+
+
+def _draw_layouts(ax, recs: list, bad: list) -> str:
+    """The field outline and gridlines; a fixed field's obstacles and targets, or with random
+    layouts each failed trial's obstacles, faintly. Returns the panel's title."""
+    from matplotlib.patches import Circle, Polygon, Rectangle
+
+    layouts = [r.get("layout") or {} for r in recs]
+    known = [lay for lay in layouts if lay.get("size_cm")]
+    if not known:
+        return "end poses (true)"
+    w, h = known[0]["size_cm"]
+    ax.add_patch(Rectangle((0, 0), w, h, fill=False, color="k", lw=1.5, gid="field"))
+    tile = known[0].get("tile_cm")
+    if tile:
+        ax.vlines([k * tile for k in range(1, int(w / tile + 1e-6))], 0, h, color="0.88", lw=0.6, zorder=0)
+        ax.hlines([k * tile for k in range(1, int(h / tile + 1e-6))], 0, w, color="0.88", lw=0.6, zorder=0)
+    margin = 0.03 * max(w, h)
+    ax.set_xlim(-margin, w + margin)
+    ax.set_ylim(-margin, h + margin)
+    fixed = len(known) == len(layouts) and all(lay == known[0] for lay in known)
+    shown = [known[0]] if fixed else [r["layout"] for r in bad[:_LABELLED_FAILURES] if r.get("layout")]
+    style = {"color": "0.45", "alpha": 0.9} if fixed else {"color": "tab:red", "alpha": 0.18}
+    for lay in shown:
+        for ob in lay.get("obstacles", []):
+            shape = (Circle(ob["circle"][:2], ob["circle"][2]) if "circle" in ob
+                     else Polygon(ob["polygon"], closed=True))
+            shape.set(gid="obstacle", lw=0, zorder=1, **style)
+            ax.add_patch(shape)
+        if fixed:
+            for x, y, r in lay.get("targets", []):
+                ax.add_patch(Circle((x, y), r, fill=False, color="tab:green", lw=1.5, gid="target", zorder=1))
+    if fixed:
+        return "end poses (true) on the field: obstacles grey, target green"
+    if shown:
+        return "end poses (true), random layouts: failed trials' obstacles faint red"
+    return "end poses (true), random layouts"
 
 
 def write_sweep(s: dict, out: str) -> list[str]:

@@ -13,7 +13,7 @@ from typing import ClassVar
 
 from executive import MOTORS, DriverError, Geometry, Pose, SensorFrame, Setting, SimulatedDriver, validate_values
 
-from .field import Field, load_field
+from .field import Cylinder, Field, load_field
 from .model import SimModel
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
@@ -40,10 +40,16 @@ def resolve_field_path(path: str) -> str:
     return str(in_repo) if in_repo.exists() else str(p)
 
 
+def _cm(xy) -> list[float]:
+    """A point in cm as plain, rounded numbers."""
+    return [round(float(xy[0]), 3), round(float(xy[1]), 3)]
+
+
 class SimDriver(SimulatedDriver):
     NAME = "sim"
     DESCRIPTION = "pymunk simulation of the field and the robot (motors, ultrasonic, colour, launcher)"
-    # what a sweep trial changes beside the seed
+    # what a randomized sweep trial changes beside the seed (`sweep --randomize`, the
+    # default without --field); a user's --set of the same key wins
     SWEEP_SETTINGS: ClassVar[dict] = {"randomize": True}
     SETTINGS = (
         Setting("field", "str", DEFAULT_FIELD, "", "field file (missions/fields/*.yaml); a relative path is "
@@ -60,6 +66,7 @@ class SimDriver(SimulatedDriver):
         self.geometry = Geometry()
         self.field: Field | None = None
         self.world = None  # the pymunk World, made at start()
+        self._pending_field = False
         self.view = None
 
     def bind(self, robot) -> None:
@@ -83,6 +90,7 @@ class SimDriver(SimulatedDriver):
         from .world import World  # pymunk loads with the first world, not with the registry
 
         self.world = World(self.field, self.geometry, self.model(), seed=self.settings["seed"])
+        self._pending_field = True      # the field event goes out with the first events
         self.view = None
         if self.settings.get("view"):
             from .view import LiveView
@@ -131,7 +139,13 @@ class SimDriver(SimulatedDriver):
         return self.world
 
     def drain_events(self) -> list[dict]:
-        return self.world.drain_events() if self.world is not None else []
+        if self.world is None:
+            return []
+        events = self.world.drain_events()
+        if self._pending_field:
+            self._pending_field = False
+            events.insert(0, self.field_event())
+        return events
 
     def stats(self) -> dict:
         out = self.world.stats() if self.world is not None else {"shots": 0, "hits": 0, "collisions": 0}
@@ -141,6 +155,46 @@ class SimDriver(SimulatedDriver):
                             "target": list(f.targets[0].center_tiles) if f.targets else None,
                             "launch_point": list(f.launch_point_tiles) if f.launch_point_tiles else None}
         return out
+
+    def start_pose(self) -> Pose | None:
+        """The field's fixed start pose (`start: {pose: ...}`), where the robot was put
+        and believes it is; None for a random start or layout, or before start().
+        A placement error (`error_cm`) moves the true pose only: the robot does not know it."""
+        f = self.field
+        if f is None or f.start_random or f.start_pose_tiles is None:
+            return None
+        x, y, theta = f.start_pose_tiles
+        return Pose(x * f.tile_cm, y * f.tile_cm, theta)
+
+    def field_event(self) -> dict:
+        """The field as the trace's `field` event (docs/trace.md), in cm: what a
+        viewer of the trace (the web monitor, an MCAP export) draws."""
+        f = self.field
+        obstacles = [{"kind": "cylinder", "center": _cm(ob.center_cm), "radius_cm": round(ob.radius_cm, 3)}
+                     if isinstance(ob, Cylinder) else
+                     {"kind": "box", "center": _cm(ob.center_cm), "size_cm": _cm(ob.size_cm),
+                      "angle_deg": round(ob.angle_deg, 3)} for ob in f.obstacles]
+        launch = f.launch_point_tiles
+        return {"kind": "field", "size_cm": _cm((f.width_cm, f.height_cm)), "tile_cm": f.tile_cm,
+                "gridline_width_cm": f.gridline_width_cm, "start_corner": f.start_corner,
+                "obstacles": obstacles,
+                "targets": [{"center": _cm(t.center_cm), "radius_cm": round(t.radius_cm, 3)} for t in f.targets],
+                "launch_point": _cm((launch[0] * f.tile_cm, launch[1] * f.tile_cm)) if launch else None}
+
+    def layout(self) -> dict:
+        """The world's layout as plain data in cm (field frame), for pictures drawn
+        without this plugin (a sweep's end poses): the size, the obstacles as circles
+        [x, y, r] and polygons [[x, y], ...], the targets [x, y, r]. Empty before start()."""
+        f = self.field
+        if f is None:
+            return {}
+        obstacles = [{"circle": [*_cm(ob.center_cm), round(ob.radius_cm, 3)]} if isinstance(ob, Cylinder)
+                     else {"polygon": [_cm(c) for c in ob.corners_cm()]} for ob in f.obstacles]
+        launch = f.launch_point_tiles
+        return {"size_cm": _cm((f.width_cm, f.height_cm)), "tile_cm": f.tile_cm, "start_corner": f.start_corner,
+                "obstacles": obstacles,
+                "targets": [[*_cm(t.center_cm), round(t.radius_cm, 3)] for t in f.targets],
+                "launch_point_cm": _cm((launch[0] * f.tile_cm, launch[1] * f.tile_cm)) if launch else None}
 
     def map_hints(self) -> dict:
         f = self.field or load_field(resolve_field_path(self.settings["field"]))
