@@ -18,8 +18,9 @@ UNSIGNED_FIRE = ("the link is not signed: set the signing key (ISTALLION_MAVLINK
 
 
 def fire_refusal(signed: bool, allow_unsigned: bool, simulated: bool) -> str | None:
-    """Why fire over the link is refused, or None: a wall-clock run (`istallion run`)
-    needs a signed link or the explicit allow_unsigned_fire."""
+    """Why fire over the link is refused, or None: a real robot (`istallion run`, no
+    simulator) needs a signed link or the explicit allow_unsigned_fire; a simulation
+    (the robot has a simulator, whatever its clock) always may fire."""
     if signed or allow_unsigned or simulated:
         return None
     return UNSIGNED_FIRE

@@ -5,7 +5,8 @@
       run FILE         send FILE, start the mission and watch it to its end
       start | pause | continue | stop | estop
       fire [N]         fire N balls now (default 1)
-      watch            one live line of status (and the robot's messages) until the mission ends
+      watch            one live line of status (the robot's time, state, item, pose, balls) and the
+                       robot's messages until the mission ends; the last line is its end state
       params | get NAME | set NAME VALUE | mission
 
 Exit codes: 0 done / accepted, 1 refused, failed, or no answer, 2 bad input.
@@ -20,6 +21,7 @@ from executive import SourceErrors, load_instructions
 
 from .gcs_client import GCSError, GroundStation, item_record
 from .keys import DEFAULT_KEY_ENV, SigningKeyError, load_signing_key
+from .urls import url_problem
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
 DEFAULT_URL = "udpout:127.0.0.1:14550"
@@ -48,6 +50,10 @@ def read_instructions(path: str) -> tuple[dict, list]:
 # ---- watching ------------------------------------------------------------------------
 
 def status_line(telemetry: dict, params: dict, elapsed: float) -> str:
+    """[time] state, item, pose, balls.  The time is the robot's (its run time, simulated in
+    a simulation) once it has sent a pose, else the time this ground station has watched."""
+    if telemetry.get("time_s") is not None:
+        elapsed = telemetry["time_s"]
     pose = telemetry["pose"]
     where = "pose unknown"
     if pose is not None:
@@ -84,8 +90,10 @@ def watch(gcs: GroundStation, out, silence_s: float = 5.0, until_end: bool = Tru
             out.write("\r\033[K" + line if live else line + "\n")
             next_line = now + 1.0
         out.flush()
-        if until_end and state in END_STATES:
-            out.write(("\n" if live else "") + f"mission {state}\n")
+        if until_end and state in END_STATES:     # the end state, with its final pose
+            line = status_line(tel, params, now - t0)
+            out.write(("\r\033[K" + line + "\n" if live else line + "\n") + f"mission {state}\n")
+            out.flush()
             return EXIT_OK if state == "done" else EXIT_FAILED
         if now - last_heard > silence_s:
             out.write(("\n" if live else "") + f"no word from the vehicle for {silence_s:g} s "
@@ -150,6 +158,9 @@ def _run(args, out) -> int:
     except SigningKeyError as exc:
         raise BadInput(str(exc)) from None
     instructions = read_instructions(args.file) if args.action in ("send", "run") else None
+    problem = url_problem(args.url)
+    if problem:
+        raise BadInput(f"--url {args.url}: {problem}")
     try:
         gcs = GroundStation(args.url, signing_key=key, target_system=args.system)
     except Exception as exc:          # pymavlink: a bad URL, a port in use
@@ -163,12 +174,20 @@ def _run(args, out) -> int:
             return EXIT_FAILED
         return _act(gcs, args, instructions, out)
     except GCSError as exc:
-        print(f"istallion gcs: {args.action}: {exc}", file=sys.stderr)
+        print(f"istallion gcs: {refusal(args.action, exc)}", file=sys.stderr)
         return EXIT_FAILED
     except ValueError as exc:          # an instructions value no parameter can carry
         raise BadInput(str(exc)) from None
     finally:
         gcs.close()
+
+
+def refusal(action: str, exc: GCSError) -> str:
+    """What went wrong, with the vehicle's reason when it gave one (its STATUSTEXT)."""
+    reason = exc.reason
+    if not reason:
+        return f"{action}: {exc}"
+    return reason + (f" ({exc.result_name})" if exc.result_name else "")
 
 
 def _act(gcs, args, instructions, out) -> int:

@@ -29,7 +29,8 @@ MISSION_RESULT_NAMES = {k: v.name for k, v in mavlink.enums["MAV_MISSION_RESULT"
 
 
 class GCSError(Exception):
-    pass
+    reason: str | None = None      # why the vehicle refused, as it said in a STATUSTEXT
+    result_name: str | None = None  # the refusal's MAV_RESULT / MAV_MISSION_RESULT name
 
 
 class GCSTimeout(GCSError):
@@ -37,9 +38,10 @@ class GCSTimeout(GCSError):
 
 
 class MissionError(GCSError):
-    def __init__(self, result: int, what: str = "mission upload"):
-        self.result = result
-        super().__init__(f"{what}: {MISSION_RESULT_NAMES.get(result, result)}")
+    def __init__(self, result: int, what: str = "mission upload", reason: str | None = None):
+        self.result, self.reason = result, reason
+        self.result_name = MISSION_RESULT_NAMES.get(result, result)
+        super().__init__(f"{what}: {self.result_name}" + (f": {reason}" if reason else ""))
 
 
 class ParamRejected(GCSError):
@@ -49,10 +51,11 @@ class ParamRejected(GCSError):
 
 
 class CommandError(GCSError):
-    def __init__(self, command: int, result: int):
-        self.command, self.result = command, result
+    def __init__(self, command: int, result: int, reason: str | None = None):
+        self.command, self.result, self.reason = command, result, reason
+        self.result_name = RESULT_NAMES.get(result, result)
         name = mavlink.enums["MAV_CMD"][command].name if command in mavlink.enums["MAV_CMD"] else command
-        super().__init__(f"{name}: {RESULT_NAMES.get(result, result)}")
+        super().__init__(f"{name}: {self.result_name}" + (f": {reason}" if reason else ""))
 
 
 def item_record(item, tile_cm: float = TILE_CM) -> dict:
@@ -119,6 +122,12 @@ class GroundStation:
             if m.get_type() == "STATUSTEXT":
                 self._statustext(m)
             out.append(m)
+
+    def warning_since(self, mark: int) -> str | None:
+        """The last warning (or worse) the vehicle sent since statustexts[mark]: why it
+        refused what it was just asked (it says so before its ACK)."""
+        worse = [text for severity, text in self.statustexts[mark:] if severity <= mavlink.MAV_SEVERITY_WARNING]
+        return worse[-1] if worse else None
 
     def _statustext(self, m) -> None:
         if m.id == 0:
@@ -246,6 +255,7 @@ class GroundStation:
         records = [item_record(it, self.tile_cm) for it in items]
         error: GCSError | None = None
         for _ in range(attempts):
+            mark = len(self.statustexts)
             try:
                 result = self._upload_once(records, timeout, quiet_s)
             except GCSTimeout as exc:
@@ -253,7 +263,7 @@ class GroundStation:
                 continue
             if result == mavlink.MAV_MISSION_ACCEPTED:
                 return
-            error = MissionError(result)
+            error = MissionError(result, reason=self.warning_since(mark))
             if result != mavlink.MAV_MISSION_OPERATION_CANCELLED:  # a refusal, not a lost message
                 raise error
         raise error
@@ -347,9 +357,10 @@ class GroundStation:
                           timeout, self._retrying(send))
 
     def _must(self, command: int, *params: float) -> None:
+        mark = len(self.statustexts)
         result = self.command(command, *params)
         if result != mavlink.MAV_RESULT_ACCEPTED:
-            raise CommandError(command, result)
+            raise CommandError(command, result, self.warning_since(mark))
 
     def start(self, first: int = 0, last: int = 0) -> None:
         self._must(mavlink.MAV_CMD_MISSION_START, first, last)
@@ -380,7 +391,7 @@ class GroundStation:
 
     def telemetry(self) -> dict:
         """What the vehicle last said, in field units (None where nothing was heard yet)."""
-        out = {"pose": None, "velocity_cm_s": None, "state": None, "armed": None,
+        out = {"pose": None, "velocity_cm_s": None, "state": None, "armed": None, "time_s": None,
                "mission_current": None, "mission_total": None, "statustexts": list(self.statustexts)}
         hb = self.last.get("HEARTBEAT")
         if hb is not None:
@@ -392,6 +403,7 @@ class GroundStation:
             theta = frames.yaw_to_heading(att.yaw) if att is not None else None
             out["pose"] = {"x_cm": x_cm, "y_cm": y_cm, "theta_deg": theta}
             out["velocity_cm_s"] = frames.ned_m_to_field(lp.vx, lp.vy)
+            out["time_s"] = lp.time_boot_ms / 1000.0      # the robot's time (simulated in a simulation)
         mc = self.last.get("MISSION_CURRENT")
         if mc is not None:
             out["mission_current"], out["mission_total"] = mc.seq, mc.total

@@ -68,8 +68,7 @@ class VehicleClock:
         self.wall = False
         self._wall0 = 0.0
         self._offset = 0.0
-        self._last_now = None
-        self._last_wall = None
+        self._anchor = None             # (executive, wall) time when the robot began to be held
         self._waiting = False
 
     def start(self, wall: bool) -> None:
@@ -91,12 +90,17 @@ class VehicleClock:
         self._waiting = True
 
     def pace(self, now: float, paused: bool) -> None:
-        """On the wall clock, a held cycle takes as long on the wall as on the executive clock."""
-        wall = time.monotonic()
+        """On the wall clock, held cycles take as long on the wall as on the executive clock
+        (counted from the first held cycle, so no jitter adds up, and an executive clock
+        that keeps to the wall already, `--realtime`, is never slowed down further)."""
         waiting, self._waiting = self._waiting, False
-        if self.wall and self._last_now is not None and (paused or waiting):
-            late = (now - self._last_now) - (wall - self._last_wall)
-            if late > 0:
-                time.sleep(late)
-                wall += late
-        self._last_now, self._last_wall = now, wall
+        if not (self.wall and (paused or waiting)):
+            self._anchor = None
+            return
+        wall = time.monotonic()
+        if self._anchor is None:
+            self._anchor = (now, wall)
+            return
+        late = (now - self._anchor[0]) - (wall - self._anchor[1])
+        if late > 0:
+            time.sleep(late)

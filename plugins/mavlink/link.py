@@ -18,12 +18,18 @@ Robot events go back as STATUSTEXT (statustext.py); the link's own events
 (`link_*`) go in the trace.  The signing key is read from the environment or
 a key file and appears nowhere else.  The vehicle's clock and the pacing of
 held cycles: hold.py.
+
+Serving an outside ground station (not the in-process one of deliver), the
+link says on stderr what it does: the address it listens on, each ground
+station heard, parameters set, the mission received, start, pause, stops.
 """
 from __future__ import annotations
 
 import logging
+import sys
+from dataclasses import dataclass
 
-from executive import IStallionError, Link, Setting
+from executive import IStallionError, Link, PortError, Setting
 
 from . import bridge
 from .fire_now import GroundFire, fire_refusal
@@ -31,6 +37,7 @@ from .hold import Hold, VehicleClock
 from .keys import DEFAULT_KEY_ENV, SigningKeyError, load_signing_key
 from .link_blackboard import LinkBlackboard
 from .statustext import QUIET_EVENTS, event_severity, event_text
+from .urls import listen_problem, url_problem
 
 # pymavlink (gcs_client, vehicle) is imported when a link opens, not when the
 # plugin registers: `istallion validate` and `plugins` need only the settings.
@@ -44,12 +51,25 @@ STATS_TRACED = ("messages_in", "messages_out", "bad_data", "signing_rejected", "
                 "uploads_failed", "commands", "service_capped")
 
 
+@dataclass(frozen=True)
+class UrlSetting(Setting):
+    """A connection URL: its form is checked with the config (FILE:LINE:COL); the host
+    and the port when the link is made (bind)."""
+
+    def coerce(self, value):
+        url = super().coerce(value)
+        problem = url_problem(url, resolve=False)
+        if problem:
+            raise PortError(f"'{self.name}' {url!r}: {problem}")
+        return url
+
+
 class MavlinkLink(Link):
     NAME = "mavlink"
     DESCRIPTION = ("MAVLink 2 vehicle (plugins/mavlink/README.md): map information as parameters, mission items, commands "
                    "(start, pause/continue, fire now, emergency stop), telemetry, signing")
     SETTINGS = (
-        Setting("url", "str", "udpin:0.0.0.0:14550", "", "where the vehicle listens: udpin:HOST:PORT (a "
+        UrlSetting("url", "str", "udpin:0.0.0.0:14550", "", "where the vehicle listens: udpin:HOST:PORT (a "
                 "ground station connects with udpout:ROBOT:PORT; port 0 picks a free one), tcpin:, tcp:, "
                 "a serial port"),
         Setting("system_id", "int", 1, "", "MAVLink system id of the robot", min=1, max=255),
@@ -68,7 +88,8 @@ class MavlinkLink(Link):
         Setting("max_messages_per_cycle", "int", 64, "", "messages read per control cycle at most (a flood "
                 "waits for the next cycle instead of stretching this one)", min=1),
         Setting("allow_unsigned_fire", "bool", False, "", "accept fire commands and fire items on an "
-                "unsigned link in a wall-clock run (`istallion run --allow-unsigned-fire`)"),
+                "unsigned link on a real robot (`istallion run --allow-unsigned-fire`; a simulation always "
+                "may fire)"),
         Setting("statustext_events", "bool", True, "", "send the robot's events to the ground station as "
                 "STATUSTEXT"),
         Setting("quiet_events", "list", list(QUIET_EVENTS), "", "event kinds not sent as STATUSTEXT "
@@ -100,9 +121,16 @@ class MavlinkLink(Link):
         self._last_pose = None
         self._security_seen = None
         self._next_security = float("-inf")
+        self._heard = 0                 # ground stations announced
 
     def bind(self, robot) -> None:
+        """Also checks the url, and that nothing listens on its port already: a bad url or
+        a taken port stops the run before it starts (bad input, exit 2)."""
         super().bind(robot)
+        url = self.settings["url"]
+        problem = url_problem(url) or listen_problem(url)
+        if problem:
+            raise IStallionError(f"link: {url}: {problem}")
         robot.listeners.append(self._on_robot_event)
 
     # ---- the Link role ----------------------------------------------------------
@@ -177,6 +205,7 @@ class MavlinkLink(Link):
         self._bb.sync(vehicle)
         self._report_security(now)
         self._hold.apply(self.robot)
+        self._greet_ground_stations()
         self._fire.step(frame, now)
         vehicle.set_mission_state(self._hold.state(self.robot))
         self._clock.pace(now, self.robot.paused)
@@ -204,18 +233,52 @@ class MavlinkLink(Link):
                               params=bb.specs, signing_key=self._key, options=options)
         except Exception as exc:        # pymavlink: OSError, ValueError for a bad URL, ...
             raise IStallionError(f"link: cannot open '{st['url']}': {exc}") from None
-        simulated = bool(self.robot.clock.simulated)
-        self._clock.start(wall=simulated and not self._in_process)
-        vehicle.fire_refusal = fire_refusal(self._key is not None, st["allow_unsigned_fire"], simulated)
+        # a free-running clock: against an outside ground station the vehicle keeps the wall's time
+        self._clock.start(wall=bool(self.robot.clock.simulated) and not self._in_process)
+        # a simulation may always fire (its crossbow is not real), at any pace
+        vehicle.fire_refusal = fire_refusal(self._key is not None, st["allow_unsigned_fire"],
+                                            self.robot.simulator is not None)
         vehicle.fire_check = lambda count: self._fire.check(count, self._hold.waiting_for_start)
         self.vehicle = vehicle
         addr = vehicle.bound_address()
         self.robot.event("link_open", url=st["url"], port=addr[1] if addr else None,
                          signed=self._key is not None, parameters=len(bb.specs),
                          skipped=[f"{k}: {why}" for k, why in bb.skipped])
+        self._say_listening(addr)
         if vehicle.fire_refusal and self.robot.has("ball_launcher"):
             log.warning("mavlink link: fire commands refused: %s", vehicle.fire_refusal)
             self.robot.event("link_fire_disabled", reason=vehicle.fire_refusal)
+
+    # ---- saying what it does (stderr) ----------------------------------------------
+
+    def _say(self, text: str) -> None:
+        """One line on stderr for the operator of an outside ground station."""
+        if not self._in_process:
+            print(f"istallion: link: {text}", file=sys.stderr, flush=True)
+
+    def _say_listening(self, addr) -> None:
+        url = self.settings["url"]
+        if addr is None:
+            self._say(f"open on {url}")
+            return
+        scheme, port = url.split(":", 1)[0], addr[1]
+        if addr[0] in ("0.0.0.0", ""):
+            gcs = f"udpout:127.0.0.1:{port} from this machine, udpout:ROBOT:{port} from another"
+        else:
+            gcs = f"udpout:{addr[0]}:{port}"
+        hold = "; holding still until MISSION_START" if self._hold.waiting_for_start else ""
+        self._say(f"listening on {scheme}:{addr[0]}:{port} (a ground station connects with {gcs}){hold}")
+
+    def _greet_ground_stations(self) -> None:
+        """Each ground station newly heard: a trace event, a line, and why fire is refused."""
+        vehicle = self.vehicle
+        for gs in vehicle.ground_stations()[self._heard:]:
+            self._heard += 1
+            self.robot.event("link_gcs", system=gs["system"], component=gs["component"], address=gs["address"])
+            where = f" from {gs['address']}" if gs["address"] else ""
+            self._say(f"ground station connected: system {gs['system']}{where}")
+            if vehicle.fire_refusal and self.robot.has("ball_launcher"):
+                vehicle.statustext("warning", f"fire commands refused: {vehicle.fire_refusal}")
 
     # ---- what the ground station asked ---------------------------------------------
 
@@ -228,14 +291,18 @@ class MavlinkLink(Link):
     def _on_param(self, ev) -> None:
         name, value = ev["name"], ev["value"]
         if name == bridge.LINK_LOSS_ID:
-            self.robot.event("link_param", param=name, value=bridge.LINK_LOSS_POLICIES[int(value)])
+            policy = bridge.LINK_LOSS_POLICIES[int(value)]
+            self.robot.event("link_param", param=name, value=policy)
+            self._say(f"parameter {name} = {int(value)} ({policy})")
             return
         landed = self._bb.land(name, value)
         if landed is None:              # map information the mission does not read
             self.robot.event("link_param", param=name, value=value, key=None)
+            self._say(f"parameter {name} = {value:g} (this mission does not read it)")
             return
         key, new = landed
         self.robot.event("link_param", param=name, value=value, key=key, blackboard=new)
+        self._say(f"parameter {name} = {value:g} ({key})")
 
     def _on_mission(self, ev) -> None:
         items = self.vehicle.mission_items()
@@ -244,39 +311,51 @@ class MavlinkLink(Link):
         self.robot.event("link_mission", count=len(items),
                          items=[it["point"] if it["kind"] == "waypoint" else f"fire {it['count']}"
                                 for it in items])
+        self._say(f"mission received: {len(items)} item{'' if len(items) == 1 else 's'}")
 
     def _on_mission_cleared(self, ev) -> None:
         self._bb.set_items([])
         self._pending_seq = 0
         self.robot.event("link_mission", count=0, items=[])
+        self._say("mission cleared")
 
     def _on_set_current(self, ev) -> None:
         self._pending_seq = ev["seq"]
         self.robot.event("link_current", seq=ev["seq"])
+        self._say(f"next item: {ev['seq']}")
 
     def _on_start(self, ev) -> None:
         if not self._hold.started:
             self._hold.started = True
             self.robot.event("link_start")
+            self._say("started (MISSION_START)")
+        elif self._hold.gcs_paused:
+            self._say("carrying on (MISSION_START)")
         self._hold.gcs_paused = False
 
     def _on_pause(self, ev) -> None:
         self._hold.gcs_paused = True
+        self._say("paused by the ground station")
 
     def _on_continue(self, ev) -> None:
         self._hold.gcs_paused = False
+        self._say("carrying on (continue)")
 
     def _on_fire(self, ev) -> None:
         self._fire.queue += ev["count"]
         self.robot.event("link_fire", count=ev["count"])
+        self._say(f"fire {ev['count']} now")
 
     def _on_estop(self, ev) -> None:
         self.robot.emergency_stop(f"ground station ({ev['source']})")
+        self._say(f"emergency stop from the ground station ({ev['source']})")
         self.vehicle.set_mission_state("estopped")
+        self._send_pose(self.robot.clock.now())
         self.vehicle.send_status()
 
     def _on_disarm(self, ev) -> None:
         self.robot.event("link_stop")
+        self._say("stopped by the ground station")
         self.robot.stop("stopped by the ground station")
 
     def _on_arm(self, ev) -> None:
@@ -285,6 +364,7 @@ class MavlinkLink(Link):
     def _on_link_lost(self, ev) -> None:
         policy = bridge.LINK_LOSS_POLICIES[int(self.vehicle.param(bridge.LINK_LOSS_ID))]
         self.robot.event("link_lost", policy=policy)
+        self._say(f"ground station silent for {self.settings['link_timeout_s']:g} s: link lost ({policy})")
         if policy == "hold":
             self._hold.link_lost = True
         elif policy == "stop":
@@ -293,6 +373,7 @@ class MavlinkLink(Link):
     def _on_link_regained(self, ev) -> None:
         self._hold.link_lost = False
         self.robot.event("link_regained")
+        self._say("ground station heard again")
 
     # ---- telling the ground station -------------------------------------------------
 
@@ -308,7 +389,7 @@ class MavlinkLink(Link):
                 vx, vy = (p.x_cm - x0) / dt, (p.y_cm - y0) / dt
                 rate = ((p.theta_deg - th0 + 180.0) % 360.0 - 180.0) / dt
         self._last_pose = (now, p.x_cm, p.y_cm, p.theta_deg)
-        self.vehicle.set_pose(p.x_cm, p.y_cm, p.theta_deg, vx, vy, rate)
+        self.vehicle.set_pose(p.x_cm, p.y_cm, p.theta_deg, vx, vy, rate, t=now)
 
     def _report_security(self, now: float) -> None:
         if now < self._next_security:       # executive time: a bounded number of lines per run second
@@ -341,6 +422,10 @@ class MavlinkLink(Link):
             state = "estopped"
         else:
             state = "done" if status == "SUCCESS" else "failed"
+        try:
+            self._send_pose(self.robot.clock.now())     # the end pose, stamped at the end
+        except Exception:               # an odometer that fails now must not cost the end state
+            log.debug("final pose for the ground station failed", exc_info=True)
         try:
             vehicle.set_mission_state(state)
             vehicle.statustext("info" if state == "done" else "error", f"mission {state}: {reason}")

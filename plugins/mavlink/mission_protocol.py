@@ -144,8 +144,8 @@ class MissionProtocol:
     def _fail_upload(self, result: int, text: str) -> None:
         up, self._upload = self._upload, None
         self._stats["uploads_failed"] += 1
+        self._statustext("warning", text + " (old mission kept)")     # why, before the ACK
         self._ack(up.partner, result)
-        self._statustext("warning", text + " (old mission kept)")
 
     def _field_cm(self):
         fx, fy = self._options.field_params

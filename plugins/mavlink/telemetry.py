@@ -1,6 +1,9 @@
 """What the vehicle reports on its own: HEARTBEAT and SYS_STATUS at
-heartbeat_hz (MISSION_CURRENT with them while the mission runs),
-LOCAL_POSITION_NED and ATTITUDE at telemetry_hz, on the vehicle's clock."""
+heartbeat_hz (MISSION_CURRENT with them while the mission runs) on the
+vehicle's clock, LOCAL_POSITION_NED and ATTITUDE at telemetry_hz on the
+pose's own time (the executive clock, simulated in a simulation) when the
+executive gives it, so a fast simulation reports every sample it would at
+real speed, stamped in its own time."""
 from __future__ import annotations
 
 import math
@@ -35,7 +38,9 @@ class Telemetry:
         self._stats = stats
         self.state = "idle"
         self.pose = None
+        self.pose_t = None                 # when the pose was taken (executive clock), if known
         self.t0 = None                     # the vehicle's first service(): boot time
+        self.now = None                    # the last service()'s time
         self.next_heartbeat = self.next_telemetry = float("-inf")
 
     def set_state(self, state: str) -> None:
@@ -45,18 +50,30 @@ class Telemetry:
             self.next_heartbeat = float("-inf")     # tell the ground station at the next service()
         self.state = state
 
+    def set_pose(self, pose: tuple, t: float | None) -> None:
+        self.pose, self.pose_t = pose, t
+
     def periodic(self, now: float, send_mission_current) -> None:
         """Send what is due; send_mission_current() adds MISSION_CURRENT to a heartbeat."""
         options = self._options
+        self.now = now
         if now >= self.next_heartbeat:
             self.next_heartbeat = next_deadline(self.next_heartbeat, now, 1.0 / options.heartbeat_hz)
             self.send_heartbeat()
             self.send_sys_status()
             if self.state in ACTIVE_STATES:
                 send_mission_current()
-        if self.pose is not None and now >= self.next_telemetry:
-            self.next_telemetry = next_deadline(self.next_telemetry, now, 1.0 / options.telemetry_hz)
-            self._send_pose(now)
+        if self.pose is None:
+            return
+        taken = now if self.pose_t is None else self.pose_t     # the pose's own time when known
+        if taken >= self.next_telemetry - 1e-9:                  # 1e-9: a simulated clock's rounding
+            self.next_telemetry = next_deadline(self.next_telemetry, taken, 1.0 / options.telemetry_hz)
+            self._send_pose()
+
+    def send_pose_now(self) -> None:
+        """LOCAL_POSITION_NED + ATTITUDE now, if there is a pose (the run's last one)."""
+        if self.pose is not None:
+            self._send_pose()
 
     def send_heartbeat(self) -> None:
         base = mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
@@ -75,11 +92,17 @@ class Telemetry:
         healthy = mavlink.MAV_SYS_STATUS_GEOFENCE
         self._conn.mav.sys_status_send(0, 0, healthy, 0, 0xFFFF, -1, -1, 0, errors, 0, 0, 0, 0)
 
-    def _send_pose(self, now: float) -> None:
+    def _send_pose(self) -> None:
+        """Stamped with the pose's own time (the executive's: simulated in a simulation),
+        else with the vehicle's time since its first service()."""
         x_cm, y_cm, theta, vx, vy, yaw_rate = self.pose
         north, east = frames.field_to_ned_m(x_cm, y_cm)
         v_north, v_east = frames.field_velocity_to_ned(vx, vy)
-        t = int((now - self.t0) * 1000.0) & 0xFFFFFFFF      # ms since boot
+        if self.pose_t is not None:
+            since_boot = self.pose_t
+        else:
+            since_boot = (self.now or 0.0) - (self.t0 or 0.0)
+        t = round(since_boot * 1000.0) & 0xFFFFFFFF           # ms
         self._conn.mav.local_position_ned_send(t, north, east, 0.0, v_north, v_east, 0.0)
         self._conn.mav.attitude_send(t, 0.0, 0.0, frames.heading_to_yaw(theta), 0.0, 0.0,
                                      math.radians(yaw_rate))

@@ -1,8 +1,9 @@
 """The vehicle's connection: opening it, reading one message at a time
-without blocking, and counting what could not be read."""
+without blocking, and counting what could not be read (urls.py checks the URL)."""
 from __future__ import annotations
 
 import logging
+import socket
 
 from .wire import mavlink, mavutil
 
@@ -20,6 +21,9 @@ class Transport:
         # UDP: one datagram holds whole frames, never part of one (see read)
         self._datagrams = isinstance(self.conn, mavutil.mavudp)
         self._stats = stats
+        if self._datagrams and self.conn.udp_server:
+            # bound now; without SO_REUSEADDR no later listener can share the port
+            self.conn.port.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 0)
 
     def read(self):
         """The next message, a BAD_DATA, PARTIAL (bytes read, no frame yet) or None
@@ -67,6 +71,14 @@ class Transport:
         if not self._datagrams or port is None:
             return None
         return port.getsockname()[:2]
+
+    def peer(self) -> str | None:
+        """HOST:PORT the last datagram came from (a listening UDP vehicle), else None."""
+        seen = getattr(self.conn, "clients_last_alive", None) if self._datagrams else None
+        if not seen:
+            return None
+        host, port = max(seen, key=seen.get)        # pymavlink stamps each sender as it reads
+        return f"{host}:{port}"
 
     def close(self) -> None:
         self.conn.close()

@@ -79,6 +79,7 @@ class Vehicle:
                 raise ValueError("the signing key must be 32 bytes")
             Signing(conn, signing_key, self._stats, options.allow_unsigned_ids)
         self._events: list[dict] = []
+        self._ground_stations: list[dict] = []    # each ground station heard, in order
         self._last_gcs_heartbeat = None
         self._was_lost = False
         # fire over the link: fire_refusal (a reason, or None) refuses fire commands and
@@ -163,10 +164,13 @@ class Vehicle:
         return events
 
     def set_pose(self, x_cm: float, y_cm: float, theta_deg: float, vx: float = 0.0, vy: float = 0.0,
-                 yaw_rate_dps: float = 0.0) -> None:
-        """The pose estimate in the field frame; vx (east), vy (north) in cm/s."""
-        self._telemetry.pose = (float(x_cm), float(y_cm), float(theta_deg), float(vx), float(vy),
-                                float(yaw_rate_dps))
+                 yaw_rate_dps: float = 0.0, t: float | None = None) -> None:
+        """The pose estimate in the field frame; vx (east), vy (north) in cm/s.  t: when it
+        was taken (s, the executive clock): the telemetry is then stamped (time_boot_ms) and
+        paced (telemetry_hz) on that time, so a fast simulation reports every sample of its
+        own time; None: on the `now` of service()."""
+        self._telemetry.set_pose((float(x_cm), float(y_cm), float(theta_deg), float(vx), float(vy),
+                                  float(yaw_rate_dps)), t)
 
     def set_mission_state(self, state: str) -> None:
         self._telemetry.set_state(state)
@@ -214,8 +218,16 @@ class Vehicle:
         out["signed_ok"] = self._conn.mav.signing.goodsig_count
         return out
 
+    def ground_stations(self) -> list[dict]:
+        """Every ground station heard so far (a system, component and address not heard
+        before), first heard first: {"system", "component", "address" (HOST:PORT on UDP,
+        else None)}."""
+        return [dict(g) for g in self._ground_stations]
+
     def send_status(self) -> None:
-        """HEARTBEAT, SYS_STATUS and MISSION_CURRENT now (e.g. the mission just ended)."""
+        """The pose, HEARTBEAT, SYS_STATUS and MISSION_CURRENT now (e.g. the mission just
+        ended): the pose first, so a ground station that stops at the final state has it."""
+        self._telemetry.send_pose_now()
         self._telemetry.send_heartbeat()
         self._telemetry.send_sys_status()
         self._missions.send_current()
@@ -263,6 +275,9 @@ class Vehicle:
             if self._last_gcs_heartbeat is None:
                 self._telemetry.next_heartbeat = now      # answer a new ground station at once
             self._last_gcs_heartbeat = now
+            heard = {"system": src[0], "component": src[1], "address": self._transport.peer()}
+            if heard not in self._ground_stations:
+                self._ground_stations.append(heard)
 
     def _on_ftp(self, msg, src, now) -> None:
         body, nak = ftp_answer(bytes(msg.payload))

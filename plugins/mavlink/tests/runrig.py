@@ -15,6 +15,7 @@ import threading
 import time
 from pathlib import Path
 
+from executive import Driver, SensorFrame
 from executive.config import load_robot_config
 from executive.mission import load_mission
 from executive.registry import default_registry
@@ -30,10 +31,28 @@ SIM_LINK = MISSIONS / "robots" / "sim-link.yaml"
 ISTALLION = Path(sys.executable).parent / "istallion"
 
 
+class BenchDriver(Driver):
+    """A real robot on the bench, as far as the link can tell: a hardware driver (no
+    simulator behind it, so the run is on the wall clock); its motors do not move."""
+
+    NAME = "bench"
+
+    def read(self) -> SensorFrame:
+        return SensorFrame(0.0, {"left": 0, "right": 0, "m1": 0, "m2": 0}, 100.0, {"left": 50.0, "right": 50.0})
+
+    def command(self, speeds) -> None:
+        pass
+
+    def stop_all(self) -> None:
+        pass
+
+
 class SimRun:
+    """driver: a driver class instead of the config's (BenchDriver: a real run)."""
+
     def __init__(self, tmp_path, mission: str = "waypoints.yaml", robot: Path = SIM_LINK,
                  link: dict | None = None, realtime: bool = False, max_time_s: float | None = None,
-                 seed: int = 1):
+                 seed: int = 1, driver: type | None = None):
         self.port = free_port()
         self.trace_path = str(Path(tmp_path) / "trace.jsonl")
         registry = default_registry()
@@ -42,6 +61,9 @@ class SimRun:
         config = load_robot_config(str(robot), registry)
         overrides = {"link": {"url": f"udpin:127.0.0.1:{self.port}", **(link or {})},
                      "driver": {"seed": seed}}
+        if driver is not None:
+            config = config.with_module("driver", driver)
+            del overrides["driver"]
         self.runner = Runner(self.mission, config, trace_path=self.trace_path, overrides=overrides,
                              seed=seed, realtime=realtime, max_time_s=max_time_s)
         self.result = None
@@ -100,9 +122,10 @@ def wait_for(condition, timeout: float = 20.0, gcs: GroundStation | None = None)
 
 
 def istallion(*args, **kw) -> subprocess.Popen:
-    """`istallion ARGS` in a child process, from the repository root."""
-    return subprocess.Popen([str(ISTALLION), *args], cwd=str(ROOT), stdout=subprocess.PIPE,
-                            stderr=subprocess.STDOUT, text=True, **kw)
+    """`istallion ARGS` in a child process, from the repository root (stderr into stdout
+    unless kw says otherwise)."""
+    kw.setdefault("stderr", subprocess.STDOUT)
+    return subprocess.Popen([str(ISTALLION), *args], cwd=str(ROOT), stdout=subprocess.PIPE, text=True, **kw)
 
 
 def summary(out_dir) -> dict:
