@@ -6,7 +6,22 @@ STAMP  := $(VENV)/.installed-stamp
 MISSION ?= missions/competition.yaml
 SEED   ?= 1
 
-.PHONY: setup test sim lint bench clean
+.PHONY: setup system test sim lint bench clean
+
+# System programs some tests use: Graphviz's dot (istallion show --format svg/png) and
+# Chromium (the web monitor's browser tests, through Playwright: plugins/monitor).
+# Installed with apt-get where it is missing and we may (root, as in CI).
+system:
+	@command -v dot >/dev/null 2>&1 || { \
+	  if command -v apt-get >/dev/null 2>&1 && [ "$$(id -u)" = 0 ]; then \
+	    echo "installing graphviz (apt-get)"; \
+	    apt-get update -qq >/dev/null && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq graphviz >/dev/null; \
+	  else echo "note: graphviz is not installed; the svg/png tests of istallion show are skipped"; fi; }
+	@command -v chromium >/dev/null 2>&1 || command -v chromium-browser >/dev/null 2>&1 || { \
+	  if command -v apt-get >/dev/null 2>&1 && [ "$$(id -u)" = 0 ]; then \
+	    echo "installing chromium (apt-get)"; \
+	    apt-get update -qq >/dev/null && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; \
+	  else echo "note: chromium is not installed; the web monitor's browser tests are skipped"; fi; }
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -18,7 +33,7 @@ $(STAMP): pyproject.toml
 
 setup: $(STAMP)
 
-test: $(STAMP)
+test: $(STAMP) system
 	$(VENV)/bin/lint-imports --no-cache
 	$(PY) -m pytest -q
 

@@ -6,8 +6,9 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+from importlib import metadata
 
-from .cli_files import cmd_plugins, cmd_show, cmd_validate
+from .cli_files import cmd_plugins, cmd_show, cmd_validate, validate_options
 from .cli_run import _run_options, cmd_run, cmd_sim
 from .cli_sweep import _sweep_parser
 from .errors import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_INTERNAL, EXIT_OK, IStallionError, SourceErrors
@@ -25,16 +26,19 @@ BUILTIN_COMMANDS = ("validate", "show", "plugins", "sim", "sweep", "run")
 def build_parser(registry) -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="istallion", description="Behaviour-tree mission executive for "
                                 "small differential-drive robots.")
+    p.add_argument("--version", action="version", version=f"istallion {_version()}")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    v = sub.add_parser("validate", help="check mission trees and configs")
-    v.add_argument("files", nargs="+", metavar="FILE")
-    v.add_argument("-q", "--quiet", action="store_true", help="print only problems")
+    v = sub.add_parser("validate", help="check missions, robot configs, fields and instructions, "
+                       "alone or together")
+    validate_options(v, registry)
     v.set_defaults(func=cmd_validate)
 
-    s = sub.add_parser("show", help="render a mission tree")
+    s = sub.add_parser("show", help="draw a mission tree: node types and parameters")
     s.add_argument("mission")
-    s.add_argument("--format", choices=("ascii", "dot"), default="ascii")
+    s.add_argument("--format", choices=("ascii", "dot", "svg", "png"), default="ascii",
+                   help="ascii (default), dot (Graphviz source), svg or png (need Graphviz's dot)")
+    s.add_argument("--output", "-o", help="with svg/png: the file to write (default MISSION.svg/.png)")
     s.set_defaults(func=cmd_show)
 
     pl = sub.add_parser("plugins", help="list behaviours and module implementations")
@@ -54,6 +58,13 @@ def build_parser(registry) -> argparse.ArgumentParser:
     for name, run in sorted(plugin_commands(registry).items()):
         sub.add_parser(name, help=getattr(run, "help", f"{name} (plugin command)"), add_help=False)
     return p
+
+
+def _version() -> str:
+    try:
+        return metadata.version("istallion")
+    except metadata.PackageNotFoundError:  # run from a checkout that was never installed
+        return "unknown (not installed)"
 
 
 def plugin_commands(registry) -> dict:

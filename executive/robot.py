@@ -5,6 +5,7 @@ runs (or two tests) never share state.
 """
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass
 from typing import Any, Callable
 
@@ -28,6 +29,10 @@ class Geometry:
     max_motor_dps: float = 1050.0
 
 
+def _print_warning(message: str) -> None:
+    print(f"istallion: warning: {message}", file=sys.stderr)
+
+
 class MissingModule(IStallionError):
     pass
 
@@ -45,7 +50,8 @@ class Robot:
     """
 
     def __init__(self, driver: Driver, modules: dict[str, Module], clock: Clock,
-                 geometry: Geometry | None = None, emit: Callable[..., None] | None = None):
+                 geometry: Geometry | None = None, emit: Callable[..., None] | None = None,
+                 warn: Callable[[str], None] | None = None):
         self.driver = driver
         # the simulator behind the driver, where there is one: ground truth
         self.simulator: SimulatedDriver | None = driver if isinstance(driver, SimulatedDriver) else None
@@ -60,6 +66,7 @@ class Robot:
         self.estop_reason: str | None = None
         self.stop_request: str | None = None
         self._emit = emit or (lambda kind, **data: None)
+        self._warn = warn or _print_warning
         self.listeners: list[Callable[..., None]] = []  # e.g. a link forwarding events as STATUSTEXT
 
     # modules -------------------------------------------------------------
@@ -129,6 +136,12 @@ class Robot:
         self._emit(kind, **data)
         for listener in self.listeners:
             listener(kind, **data)
+
+    def warn(self, message: str, **data: Any) -> None:
+        """Something the operator should know at once: a `warning` line in the trace
+        (with the data) and one line on stderr."""
+        self.event("warning", message=message, **data)
+        self._warn(message)
 
     def record_localization(self, pose_est: Pose, corner: int) -> None:
         """Called by a localizer when it has set the field pose."""

@@ -7,6 +7,10 @@ from executive import (BallLauncher, Behaviour, Motion, Output, Port, PortError,
                        tiles_to_cm)
 
 
+# a target this much beyond the range still counts as in range (the pose estimate's own error)
+RANGE_TOLERANCE_CM = 2.0
+
+
 class Fire(Behaviour):
     TYPE = "fire"
     DESCRIPTION = ("fire balls: the launcher's load-and-fire sequence once per ball (its salvo); the "
@@ -58,9 +62,13 @@ class Fire(Behaviour):
         heading = self.launcher.aim_heading(self.robot.pose, target_cm)
         self.turn = self.robot.module("navigator").turn(heading)
         pose = self.robot.pose
+        distance = pose.distance_to(Pose(*target_cm))
         self.robot.event("aim", target=list(target), heading=round(heading, 2),
-                         distance_cm=round(pose.distance_to(Pose(*target_cm)), 1),
-                         range_cm=self.launcher.range_cm)
+                         distance_cm=round(distance, 1), range_cm=self.launcher.range_cm)
+        if distance > self.launcher.range_cm + RANGE_TOLERANCE_CM:
+            self.robot.warn(f"'{self.name}' fires at a target {distance:.0f} cm away, beyond the launcher's "
+                            f"range of {self.launcher.range_cm:g} cm", node=self.name,
+                            distance_cm=round(distance, 1), range_cm=self.launcher.range_cm)
 
     def update(self) -> Status:
         if self.refused:

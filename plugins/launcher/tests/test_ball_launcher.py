@@ -165,6 +165,23 @@ def test_fire_at_a_target_aims_first(run_behaviour, range_field):
     assert abs(wrap180(shot["heading"] - 30.0)) < 1.0
 
 
+def test_firing_from_beyond_the_range_warns_in_the_trace_and_on_stderr(run_behaviour, range_field, capfd):
+    # a target 240 cm north of the robot; the crossbow's range is 150 cm
+    r = run_behaviour("fire: {count: 1, target: [6, 11.87]}", field=range_field, max_ticks=2000)
+    warning = next(e for e in r.events if e.get("kind") == "warning")
+    assert warning["node"] == "fire" and warning["range_cm"] == 150.0
+    assert abs(warning["distance_cm"] - 240.0) < 3.0
+    err = capfd.readouterr().err
+    assert "istallion: warning: 'fire' fires at a target 240 cm away, beyond the launcher's range of 150 cm" in err
+
+
+def test_firing_within_range_does_not_warn(run_behaviour, range_field, capfd):
+    r = run_behaviour("fire: {count: 1, target: [6, 8.9213]}", field=range_field, max_ticks=2000)
+    assert r.status == "SUCCESS"
+    assert not [e for e in r.events if e.get("kind") == "warning"]
+    assert "warning" not in capfd.readouterr().err
+
+
 def test_fire_writes_the_balls_left_to_the_key_the_mission_gives(run_behaviour, range_field):
     r = run_behaviour("fire: {count: 1, balls: ammo}", blackboard={"ammo": 2}, field=range_field,
                       max_ticks=1000)

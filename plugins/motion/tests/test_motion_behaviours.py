@@ -59,6 +59,5 @@ def test_drive_into_wall_stops_at_the_wall_while_the_wheels_slip(run_behaviour):
     assert result.stats["collisions"] >= 1
     # the robot stopped at the wall (axle ~12 cm from it), it did not sink into it
     assert 8.0 < result.pose_true.x_cm < 14.0
-    # the odometer (started at 0, 0) believes the whole 100 cm were driven
-    from executive import Pose
-    assert abs(result.pose_est.distance_to(Pose()) - 100) < 2 and result.travel_cm() < 40
+    # the odometer (started at the field's known start pose) believes the whole 100 cm were driven
+    assert abs(result.pose_est.distance_to(result.start_true) - 100) < 2 and result.travel_cm() < 40

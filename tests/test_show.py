@@ -1,0 +1,64 @@
+"""`istallion show` draws the tree with each node's type and parameters."""
+import os
+import shutil
+import subprocess
+import sys
+
+import pytest
+
+from executive.cli import main
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def test_ascii_shows_types_and_the_parameters_given(capsys):
+    assert main(["show", os.path.join(ROOT, "missions", "square.yaml")]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert out[0] == "{-} Square [sequence]"
+    assert "    -^- Four sides [repeat] {count: 4}" in out
+    assert "                --> drive {distance_cm: ${side_cm}}" in out
+    # defaults are not repeated: rotate's speed is not given in the file
+    assert not any("speed" in line for line in out)
+
+
+def test_a_remapped_output_shows_the_key_it_writes(tmp_path, capsys):
+    m = tmp_path / "m.yaml"
+    m.write_text("root:\n  sequence:\n    children:\n      - set: {key: level, value: 3}\n      - success\n")
+    assert main(["show", str(m)]) == 0
+    assert "    --> set {key: level, value: 3}" in capsys.readouterr().out
+
+
+def test_dot_labels_carry_types_and_parameters(capsys):
+    assert main(["show", os.path.join(ROOT, "missions", "square.yaml"), "--format", "dot"]) == 0
+    dot = capsys.readouterr().out
+    assert dot.lstrip().startswith("digraph")
+    assert 'label="Four sides\\n[repeat]\\ncount: 4"' in dot
+    # one node per tree node (7 in the square mission), each edge from a parent to a child
+    assert dot.count("label=") == 7 + 1 and dot.count("->") == 6
+
+
+@pytest.mark.skipif(shutil.which("dot") is None, reason="Graphviz is not installed")
+def test_svg_is_written_when_graphviz_is_there(tmp_path, capsys):
+    out = tmp_path / "square.svg"
+    assert main(["show", os.path.join(ROOT, "missions", "square.yaml"), "--format", "svg", "-o", str(out)]) == 0
+    svg = out.read_text()
+    assert svg.lstrip().startswith("<?xml") and "Four sides" in svg and "distance_cm: ${side_cm}" in svg
+
+
+def test_without_graphviz_it_says_how_to_get_it(tmp_path):
+    env = dict(os.environ, PATH=os.path.dirname(sys.executable))  # no `dot` on this PATH
+    run = subprocess.run([sys.executable, "-m", "executive.cli", "show", os.path.join(ROOT, "missions", "square.yaml"),
+                          "--format", "png", "-o", str(tmp_path / "x.png")],
+                         capture_output=True, text=True, env=env, timeout=60)
+    assert run.returncode == 2
+    assert run.stderr.strip().splitlines()[-1] == (
+        "istallion: --format png needs Graphviz's 'dot' program: install graphviz (apt-get install graphviz, "
+        "brew install graphviz), or use --format dot and render it elsewhere")
+    assert "Traceback" not in run.stderr
+
+
+def test_version(capsys):
+    with pytest.raises(SystemExit) as exit_:
+        main(["--version"])
+    assert exit_.value.code == 0
+    assert capsys.readouterr().out.strip() == "istallion 0.1.0"
