@@ -1,0 +1,219 @@
+// The field, drawn to scale in centimetres from the simulator's `field` event
+// (walls, gridlines, obstacles, targets, start corner, launch point), with the
+// true and estimated poses and paths up to the current tick, the shots (line of
+// fire, landing point, hit or miss), collisions and goal points reached.
+// Without a field event (a real robot) the view fits what the trace shows.
+// The robots carry data-role="robot-true" / "robot-est" and data-x-cm,
+// data-y-cm, data-theta-deg: the page's contract (docs/monitor.md).
+
+import { svg, lastAtOrBefore } from "./util.js";
+
+const ROBOT_W = 16, ROBOT_L = 18;   // cm: an EV3-class robot, to scale
+const MIN_STEP_CM = 0.4;            // path points closer than this are merged
+
+/** Path points (x, y) with the tick each was reached, merged when closer than MIN_STEP_CM. */
+class PathPoints {
+  constructor(H) { this.ticks = []; this.xy = []; this.text = []; this.fed = 0; this.H = H; }
+  extend(poses) {
+    for (let i = this.fed; i < poses.length; i++) {
+      const p = poses[i];
+      if (!p) continue;
+      const n = this.xy.length;
+      if (n && Math.hypot(p[0] - this.xy[n - 2], p[1] - this.xy[n - 1]) < MIN_STEP_CM) continue;
+      this.ticks.push(i + 1);
+      this.xy.push(p[0], p[1]);
+      this.text.push(`${p[0].toFixed(1)},${(this.H - p[1]).toFixed(1)}`);
+    }
+    this.fed = poses.length;
+  }
+  /** SVG points up to `tick`, ending at `last` (the pose at that tick). */
+  points(tick, last) {
+    const n = lastAtOrBefore(this.ticks, tick) + 1;
+    const head = this.text.slice(0, n);
+    if (last) head.push(`${last[0].toFixed(1)},${(this.H - last[1]).toFixed(1)}`);
+    return head.join(" ");
+  }
+}
+
+function robotGlyph(role, cls) {
+  const w = ROBOT_W, l = ROBOT_L, front = -l * 0.6;
+  return svg("g", { "data-role": role, class: `robot ${cls}` },
+    svg("circle", { class: "halo", r: 17 }),
+    svg("rect", { class: "wheel", x: -w / 2 - 2.4, y: -4.5, width: 2.8, height: 9, rx: 1.2 }),
+    svg("rect", { class: "wheel", x: w / 2 - 0.4, y: -4.5, width: 2.8, height: 9, rx: 1.2 }),
+    svg("rect", { class: "chassis", x: -w / 2, y: front, width: w, height: l, rx: 3.5 }),
+    svg("path", { class: "nose", d: `M0,${front + 2.5} L${w / 2 - 3},${front + 9} L0,${front + 6.5} L${-w / 2 + 3},${front + 9} Z` }),
+    svg("circle", { class: "axle", r: 1.3 }));
+}
+
+export class FieldView {
+  constructor(host, readout) {
+    this.host = host;
+    this.readout = readout;
+  }
+
+  build(trace) {
+    this.trace = trace;
+    this.paths = null;  // made with the floor: their text depends on its height
+    this.host.replaceChildren();
+    this.layers = {};
+    for (const name of ["floor", "grid", "things", "shots", "paths", "marks", "robots"]) {
+      this.layers[name] = svg("g", { class: `layer-${name}` });
+      this.host.append(this.layers[name]);
+    }
+    this.ghost = svg("polyline", { class: "path path-ghost" });
+    this.truePath = svg("polyline", { class: "path path-true" });
+    this.estPath = svg("polyline", { class: "path path-est" });
+    this.layers.paths.append(this.ghost, this.truePath, this.estPath);
+    this.est = robotGlyph("robot-est", "est");
+    this.tru = robotGlyph("robot-true", "true");
+    this.layers.robots.append(this.est, this.tru);
+    this.drawn = { field: null, events: 0 };
+    this.grow();
+  }
+
+  /** New records arrived: extend the paths and, when the extent changes, redraw the floor. */
+  grow() {
+    const t = this.trace;
+    const box = this._extent();
+    const key = box.join(",");
+    if (this.drawn.field !== key) {
+      this.drawn.field = key;
+      this.box = box;
+      this._drawFloor();
+      this.paths = { true: new PathPoints(this.H), est: new PathPoints(this.H) };
+      for (const layer of [this.layers.shots, this.layers.marks]) layer.replaceChildren();
+      this.drawn.events = 0;
+    }
+    this.paths.true.extend(t.tru);
+    this.paths.est.extend(t.est);
+    this._drawMarks();
+    // the whole run's true path, faint: where the robot is going
+    this.ghost.setAttribute("points", this.paths.true.points(t.ticks, null));
+  }
+
+  _extent() {
+    const f = this.trace.field;
+    if (f && Array.isArray(f.size_cm)) return [0, 0, f.size_cm[0], f.size_cm[1]];
+    let x0 = Infinity, y0 = Infinity, x1 = -Infinity, y1 = -Infinity;
+    for (const poses of [this.trace.tru, this.trace.est]) for (const p of poses) if (p) {
+      x0 = Math.min(x0, p[0]); y0 = Math.min(y0, p[1]); x1 = Math.max(x1, p[0]); y1 = Math.max(y1, p[1]);
+    }
+    if (!isFinite(x0)) return [0, 0, 200, 200];
+    const step = 50, pad = 30, min = 200;  // at least 2 m across: a robot stays robot-sized
+    const grow = (a, b) => { const extra = Math.max(0, min - (b - a)) / 2; return [a - extra, b + extra]; };
+    [x0, x1] = grow(x0 - pad, x1 + pad);
+    [y0, y1] = grow(y0 - pad, y1 + pad);
+    return [Math.floor(x0 / step) * step, Math.floor(y0 / step) * step, Math.ceil(x1 / step) * step, Math.ceil(y1 / step) * step];
+  }
+
+  _drawFloor() {
+    const [x0, y0, x1, y1] = this.box, f = this.trace.field;
+    const H = this.H = y1;  // field y up -> SVG y down: sy = H - y
+    const margin = 14;
+    this.host.setAttribute("viewBox", `${x0 - margin} ${-margin} ${x1 - x0 + 2 * margin} ${y1 - y0 + 2 * margin}`);
+    const floor = this.layers.floor, grid = this.layers.grid, things = this.layers.things;
+    floor.replaceChildren(); grid.replaceChildren(); things.replaceChildren();
+    floor.append(svg("rect", { class: f ? "floor" : "floor unknown", x: x0, y: H - y1, width: x1 - x0, height: y1 - y0 }));
+    if (!f) {
+      for (let x = x0; x <= x1; x += 10) grid.append(svg("line", { class: x % 50 ? "fine" : "coarse", x1: x, x2: x, y1: H - y0, y2: H - y1 }));
+      for (let y = y0; y <= y1; y += 10) grid.append(svg("line", { class: y % 50 ? "fine" : "coarse", y1: H - y, y2: H - y, x1: x0, x2: x1 }));
+      grid.append(svg("text", { class: "note", x: x0 + 3, y: H - y1 - 4, "font-size": (x1 - x0) / 45,
+                                text: "no field in this trace · 10 cm grid" }));
+      return;
+    }
+    this._drawField(f, H);
+  }
+
+  _drawField(f, H) {
+    const [W] = f.size_cm, tile = f.tile_cm || 30.48, lw = f.gridline_width_cm || 1;
+    const grid = this.layers.grid, things = this.layers.things, floor = this.layers.floor;
+    const corner = f.start_corner ?? 0;
+    const cx = corner === 1 || corner === 2 ? W - tile : 0, cy = corner >= 2 ? H - tile : 0;
+    floor.append(svg("rect", { class: "start-tile", x: cx, y: H - cy - tile, width: tile, height: tile }));
+    floor.append(svg("text", { class: "start-label", x: cx + tile / 2, y: H - cy - tile / 2 + 3, text: "start" }));
+    for (let x = tile; x < W - 1e-6; x += tile) grid.append(svg("rect", { class: "gridline", x: x - lw / 2, y: 0, width: lw, height: H }));
+    for (let y = tile; y < H - 1e-6; y += tile) grid.append(svg("rect", { class: "gridline", y: H - y - lw / 2, x: 0, height: lw, width: W }));
+    grid.append(svg("rect", { class: "wall", x: -2.5, y: -2.5, width: W + 5, height: H + 5 }));
+    for (const ob of f.obstacles || []) {
+      const [x, y] = ob.center;
+      if (ob.kind === "cylinder") things.append(svg("circle", { class: "obstacle", cx: x, cy: H - y, r: ob.radius_cm }));
+      else {
+        const [w, h] = ob.size_cm;
+        things.append(svg("rect", { class: "obstacle", x: -w / 2, y: -h / 2, width: w, height: h,
+                                    transform: `translate(${x},${H - y}) rotate(${ob.angle_deg || 0})` }));
+      }
+    }
+    for (const tg of f.targets || []) {
+      const [x, y] = tg.center, r = tg.radius_cm;
+      for (const [k, cls] of [[1, "ring-a"], [0.66, "ring-b"], [0.33, "ring-a"]])
+        things.append(svg("circle", { class: `target ${cls}`, cx: x, cy: H - y, r: r * k }));
+    }
+    if (Array.isArray(f.launch_point)) {
+      const [x, y] = f.launch_point;
+      things.append(svg("path", { class: "launch", d: `M${x - 5},${H - y} h10 M${x},${H - y - 5} v10` }));
+    }
+  }
+
+  /** Markers for the events drawn so far (shots, collisions, goals); shown up to the tick in render(). */
+  _drawMarks() {
+    const t = this.trace, H = this.H;
+    for (let i = this.drawn.events; i < t.events.length; i++) {
+      const ev = t.events[i], r = ev.rec;
+      let g = null;
+      if (ev.kind === "shot" && Array.isArray(r.from) && Array.isArray(r.landed)) {
+        const [fx, fy] = r.from, [lx, ly] = r.landed;
+        g = svg("g", { class: `shot ${r.hit ? "hit" : "miss"}` },
+          svg("line", { x1: fx, y1: H - fy, x2: lx, y2: H - ly }),
+          svg("circle", { cx: lx, cy: H - ly, r: 3.2 }));
+        this.layers.shots.append(g);
+      } else if (ev.kind === "collision" && typeof r.x === "number") {
+        g = svg("g", { class: "collision", transform: `translate(${r.x},${H - r.y})` },
+          svg("circle", { r: 6 }), svg("path", { d: "M-3.5,-3.5 L3.5,3.5 M3.5,-3.5 L-3.5,3.5" }));
+        this.layers.marks.append(g);
+      } else if (ev.kind === "goal_reached" && Array.isArray(r.point)) {
+        const [x, y] = r.point;
+        g = svg("g", { class: "goal", transform: `translate(${x},${H - y})` },
+          svg("path", { d: "M0,-5 L5,0 L0,5 L-5,0 Z" }));
+        this.layers.marks.append(g);
+      }
+      if (g) { g.dataset.tick = ev.tick; g.dataset.kind = ev.kind; }
+    }
+    this.drawn.events = t.events.length;
+    this.lastShown = -1;
+  }
+
+  render(tick) {
+    const t = this.trace, H = this.H;
+    const tru = t.poseAt("true", tick), est = t.poseAt("est", tick);
+    this.truePath.setAttribute("points", this.paths.true.points(tick, tru));
+    this.estPath.setAttribute("points", this.paths.est.points(tick, est));
+    for (const [g, p] of [[this.tru, tru], [this.est, est]]) {
+      if (!p) { g.setAttribute("visibility", "hidden"); delete g.dataset.xCm; delete g.dataset.yCm; delete g.dataset.thetaDeg; continue; }
+      g.setAttribute("visibility", "visible");
+      g.setAttribute("transform", `translate(${p[0]},${H - p[1]}) rotate(${p[2]})`);
+      g.dataset.xCm = p[0]; g.dataset.yCm = p[1]; g.dataset.thetaDeg = p[2];
+    }
+    if (this.lastShown !== tick) {
+      for (const layer of [this.layers.shots, this.layers.marks])
+        for (const g of layer.children) g.style.display = Number(g.dataset.tick) <= tick ? "" : "none";
+      this.lastShown = tick;
+    }
+    this._readout(tru, est);
+  }
+
+  _readout(tru, est) {
+    const fmt = (p) => (p ? `(${p[0].toFixed(1)}, ${p[1].toFixed(1)}) ${p[2].toFixed(1)}°` : "–");
+    let err = "";
+    if (tru && est) {
+      const d = Math.hypot(tru[0] - est[0], tru[1] - est[1]);
+      const dh = Math.abs(((tru[2] - est[2] + 540) % 360) - 180);
+      err = ` · error ${d.toFixed(1)} cm, ${dh.toFixed(1)}°`;
+    }
+    this.readout.replaceChildren();
+    this.readout.append(
+      Object.assign(document.createElement("span"), { className: "r-true", textContent: `true ${fmt(tru)}` }),
+      Object.assign(document.createElement("span"), { className: "r-est", textContent: `est ${fmt(est)}` }),
+      err.slice(3));
+  }
+}
