@@ -34,11 +34,16 @@ def build_parser(registry) -> argparse.ArgumentParser:
     validate_options(v, registry)
     v.set_defaults(func=cmd_validate)
 
-    s = sub.add_parser("show", help="draw a mission tree: node types and parameters")
+    s = sub.add_parser("show", help="draw a mission tree: node types and parameters "
+                       "(with --trace: the statuses at a tick)")
     s.add_argument("mission")
     s.add_argument("--format", choices=("ascii", "dot", "svg", "png"), default="ascii",
                    help="ascii (default), dot (Graphviz source), svg or png (need Graphviz's dot)")
     s.add_argument("--output", "-o", help="with svg/png: the file to write (default MISSION.svg/.png)")
+    s.add_argument("--trace", metavar="TRACE", help="a trace of this mission: each node's status and "
+                   "latest feedback at tick --tick")
+    s.add_argument("--tick", type=int, metavar="N", help="with --trace: the tick (default the last; 0: "
+                   "before the first)")
     s.set_defaults(func=cmd_show)
 
     pl = sub.add_parser("plugins", help="list behaviours and module implementations")

@@ -468,7 +468,13 @@ def cmd_show(args, registry) -> int:
     """The tree with each node's type and parameters: text, Graphviz source, or a picture."""
     from .treeview import ascii_lines, dot_graph
 
+    if args.tick is not None and args.trace is None:
+        raise IStallionError("--tick needs --trace TRACE")
+    if args.trace is not None and args.format != "ascii":
+        raise IStallionError(f"--trace draws the tree as text: drop --format {args.format}")
     mission = load_mission(args.mission, registry)
+    if args.trace is not None:
+        return _show_at_tick(mission, args)
     if args.format == "ascii":
         print("\n".join(ascii_lines(mission.root)))
         return EXIT_OK
@@ -484,6 +490,18 @@ def cmd_show(args, registry) -> int:
                              f"(apt-get install graphviz, brew install graphviz), or use --format dot "
                              f"and render it elsewhere") from None
     print(f"wrote {out}")
+    return EXIT_OK
+
+
+def _show_at_tick(mission, args) -> int:
+    """The tree with every node's status and feedback at one tick of a trace of this mission."""
+    from .treeview import check_trace_matches, fold_trace, status_lines, trace_header
+
+    state = fold_trace(args.trace, args.tick)
+    root = mission.build()
+    check_trace_matches(state, root, args.mission)
+    colour = sys.stdout.isatty() and not os.environ.get("NO_COLOR") and os.environ.get("TERM") != "dumb"
+    print("\n".join([trace_header(state), *status_lines(root, state, colour)]))
     return EXIT_OK
 
 

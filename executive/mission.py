@@ -46,6 +46,23 @@ class NodeSpec:
     def count(self) -> int:
         return 1 + sum(c.count() for c in self.children)
 
+    def given_params(self) -> dict:
+        """The parameters that differ from their declared defaults, in declaration order:
+        references as `${key}` strings (a remapped output as the key it writes), tuples as
+        lists. `istallion show` draws them; the trace's start line records them."""
+        declared = tuple(self.cls.PORTS) if self.kind == "leaf" else (
+            tuple(self.node_kind.ports) if self.node_kind is not None else ())
+        defaults = {p.name: p.default for p in declared if not p.required}
+        items = {k: v for k, v in self.params.items() if k not in defaults or defaults[k] != v}
+        items.update({k: str(r) for k, r in self.refs.items()})
+        order = [p.name for p in declared]
+        keys = sorted(items, key=lambda k: order.index(k) if k in order else len(order))
+        return {k: list(items[k]) if isinstance(items[k], tuple) else items[k] for k in keys}
+
+    def info(self) -> dict:
+        """The fourth element of the node's entry in the trace's start line."""
+        return {"type": self.type, "params": self.given_params()}
+
 
 @dataclass
 class Mission:
@@ -75,7 +92,8 @@ class Mission:
         return self.root.count()
 
     def build(self) -> py_trees.behaviour.Behaviour:
-        """Fresh py_trees nodes for one run; names made unique for the trace."""
+        """Fresh py_trees nodes for one run; names made unique for the trace; each
+        node's `spec` is the NodeSpec it was built from."""
         seen: dict[str, int] = {}
 
         def unique(name: str) -> str:
@@ -84,6 +102,11 @@ class Mission:
             return name if n == 1 else f"{name} #{n}"
 
         def make(spec: NodeSpec):
+            node = make_node(spec)
+            node.spec = spec  # the trace's start line and `show --trace` read its type and parameters
+            return node
+
+        def make_node(spec: NodeSpec):
             name = unique(spec.name)
             if spec.kind == "leaf":
                 return spec.cls(name=name, params=spec.params, refs=spec.refs)

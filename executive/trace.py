@@ -1,11 +1,12 @@
 """The run trace: one JSON object per line, written as the run goes.
 
 Line types (documented in docs/trace.md):
-  start  {type, version, mission, robot, seed, period_s, tick_every, simulated, nodes: [[name, type, parent]]}
+  start  {type, version, mission, robot, seed, period_s, tick_every, simulated,
+          nodes: [[name, class, parent, {type, params}]] (root.iterate() order: children first)}
   tick   {type, tick, t, nodes: {name: status} (changed only), feedback: {name: message} (changed
           only), bb: {key: value} (changed only), est: [x, y, theta], true: [x, y, theta] (simulation only)}
   event  {type, t, kind, ...}
-  end    {type, t, status, reason, ticks}
+  end    {type, t, status, reason, ticks, stats, errors}
 Each line is one unbuffered write, so a crash loses at most the current tick.
 """
 from __future__ import annotations
@@ -16,7 +17,7 @@ import math
 from json.encoder import encode_basestring, encode_basestring_ascii
 from typing import Any
 
-VERSION = 2  # 2: tick lines carry `feedback`, the nodes' messages that changed
+VERSION = 2  # 2: `feedback` in tick lines, each node's type and params, `errors` in the end line
 _MISSING = object()
 
 
