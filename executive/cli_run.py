@@ -169,14 +169,24 @@ def _summary(mission_path, mission, result, seed, config) -> dict:
 
 
 def run_mission(args, registry, simulate: bool) -> int:
-    from .runtime import Runner
-
     mission, config, overrides, initial, extra = _load_run_inputs(args, registry, need_sim=simulate)
     seed = getattr(args, "seed", None)
     if seed is None and "seed" in config.modules["driver"].settings:
         seed = config.modules["driver"].settings["seed"]
     out = args.out or os.path.join("out", os.path.splitext(os.path.basename(args.mission))[0])
     os.makedirs(out, exist_ok=True)
+    trace_path = os.path.join(out, "trace.jsonl")
+    monitor = _start_monitor(args, registry, trace_path)
+    try:
+        return _run_and_report(args, mission, config, overrides, initial, extra, seed, out, simulate)
+    finally:
+        if monitor is not None:
+            monitor.finish()
+
+
+def _run_and_report(args, mission, config, overrides, initial, extra, seed, out, simulate) -> int:
+    from .runtime import Runner
+
     runner = Runner(mission, config, trace_path=os.path.join(out, "trace.jsonl"), initial=initial,
                     overrides=overrides, realtime=not simulate or getattr(args, "realtime", False),
                     seed=seed, max_time_s=getattr(args, "max_time", None),
@@ -204,6 +214,123 @@ def run_mission(args, registry, simulate: bool) -> int:
     if not result.started:
         return EXIT_BAD_INPUT
     return EXIT_OK if result.success else EXIT_FAILED
+
+
+def _start_monitor(args, registry, trace_path: str):
+    """--monitor [HOST:]PORT: the web monitor serving the trace this run writes, or None."""
+    value = getattr(args, "monitor", None)
+    if value is None:
+        return None
+    host, port = parse_monitor_address(value)
+    if "monitor" not in registry.commands:
+        raise IStallionError(f"--monitor {value}: the monitor plugin ('istallion monitor', "
+                             f"plugins/monitor) is not installed")
+    monitor = LiveMonitor(trace_path, host, port, value)
+    print(f"istallion: monitor at {monitor.start()}", flush=True)
+    return monitor
+
+
+def parse_monitor_address(value: str) -> tuple[str, int]:
+    """[HOST:]PORT (HOST may be [v6]) as (host, port); one line that says what is wrong."""
+    host, sep, port = value.rpartition(":")
+    host = host.strip("[]") if sep else "127.0.0.1"
+    if not port.strip().isdigit() or (sep and not host):
+        raise IStallionError(f"--monitor {value}: give [HOST:]PORT, e.g. 8765, 127.0.0.1:8765 or "
+                             f"0.0.0.0:8765 (port 0: any free port)")
+    if not 0 <= int(port) <= 65535:
+        raise IStallionError(f"--monitor {value}: the port must be 0 to 65535")
+    return host, int(port)
+
+
+def _die_with_parent() -> None:
+    """In the monitor's process (Linux): SIGTERM when the run's process dies, even killed."""
+    import ctypes
+    import signal
+
+    try:
+        ctypes.CDLL(None).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):  # not there: the run still stops it when it ends
+        pass
+
+
+class LiveMonitor:
+    """`istallion monitor TRACE --wait` in a process of its own: the run only writes the
+    trace, never waits for the monitor. The old trace is set aside while the monitor starts
+    (put back if it cannot), so the monitor sees the new run from its first line."""
+
+    START_TIMEOUT_S = 20.0
+
+    def __init__(self, trace_path: str, host: str, port: int, value: str):
+        self.trace_path, self.host, self.port, self.value = trace_path, host, port, value
+        self.proc = None
+        self.url = None
+
+    def start(self) -> str:
+        import subprocess
+        import tempfile
+
+        aside = self.trace_path + ".before-monitor"
+        had_old = os.path.exists(self.trace_path)
+        if had_old:
+            os.replace(self.trace_path, aside)
+        self._err = tempfile.TemporaryFile(mode="w+", encoding="utf-8")
+        self.proc = subprocess.Popen(
+            [sys.executable, "-m", "executive.cli", "monitor", self.trace_path, "--wait", "--host", self.host,
+             "--port", str(self.port)], stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=self._err,
+            text=True, cwd=os.getcwd(), preexec_fn=_die_with_parent if sys.platform == "linux" else None)
+        self.url = self._read_url()
+        if self.url is None:
+            why = self._failure()
+            self.stop()
+            if had_old:
+                os.replace(aside, self.trace_path)
+            raise IStallionError(f"--monitor {self.value}: {why}")
+        if had_old:
+            os.remove(aside)
+        return self.url
+
+    def _read_url(self) -> str | None:
+        import re
+
+        got: list = []
+        reader = threading.Thread(target=lambda: got.append(self.proc.stdout.readline()), daemon=True)
+        reader.start()
+        reader.join(self.START_TIMEOUT_S)
+        m = re.search(r"http://\S+", got[0]) if got else None
+        return m.group(0) if m else None
+
+    def _failure(self) -> str:
+        if self.proc.poll() is None:  # silent for too long: its last words once stopped
+            self.proc.terminate()
+            self.proc.wait(5)
+        self._err.seek(0)
+        lines = [ln.strip() for ln in self._err.read().splitlines() if ln.strip()]
+        if not lines:
+            return f"the monitor did not start within {self.START_TIMEOUT_S:g} s"
+        return lines[-1].removeprefix("istallion monitor: ")
+
+    def finish(self) -> None:
+        """At the end of the run: on a terminal, serve on until Ctrl-C; otherwise stop."""
+        if self.proc.poll() is None and sys.stdin.isatty() and sys.stdout.isatty():
+            print(f"istallion: the monitor keeps serving the run at {self.url} until Ctrl-C", flush=True)
+            try:
+                self.proc.wait()
+            except KeyboardInterrupt:  # the monitor has it too (one process group): it stops
+                pass
+        self.stop()
+
+    def stop(self) -> None:
+        import subprocess
+
+        if self.proc.poll() is None:
+            self.proc.terminate()  # SIGTERM: the monitor closes its server and exits 0
+            try:
+                self.proc.wait(5)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
+        self.proc.stdout.close()
+        self._err.close()
 
 
 def result_line(name: str, result, summary: dict) -> str:
@@ -325,6 +452,9 @@ def _run_options(sp, sim: bool) -> None:
                          "them over a loopback link")
     sp.add_argument("--set", action="append", metavar="ROLE.KEY=VALUE",
                     help="override one module setting, e.g. --set driver.slip_sigma=0")
+    sp.add_argument("--monitor", metavar="[HOST:]PORT",
+                    help="serve the web monitor live on HOST:PORT (default host 127.0.0.1; 0.0.0.0: every "
+                         "interface; port 0: any free port) while the robot runs; prints its URL")
     if sim:
         sp.add_argument("--field", help="field file")
         sp.add_argument("--seed", type=int)

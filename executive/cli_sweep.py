@@ -14,7 +14,7 @@ from .roles import SimulatedDriver
 
 
 def cmd_sweep(args, registry) -> int:
-    from .sweep import TrialSpec, print_table, run_sweep, summarize, write_sweep
+    from .sweep import TrialSpec, print_table, prune_traces, run_sweep, summarize, write_sweep
 
     _check_numbers(args)
     _check_sets(args)
@@ -30,8 +30,9 @@ def cmd_sweep(args, registry) -> int:
     out = args.out or os.path.join("out", "sweep_" + os.path.splitext(os.path.basename(args.mission))[0])
     command = _reproduce_command(args, robot, sweep_settings, overrides.get("driver", {}))
     specs = [TrialSpec(os.path.abspath(args.mission), os.path.abspath(robot), args.seed + i, trial_overrides,
-                       _abspath(field), max_error_cm=args.max_error_cm,
-                       min_hits=args.min_hits) for i in range(args.n)]
+                       _abspath(field), trace_dir=os.path.abspath(out), keep_traces=args.keep_traces,
+                       max_error_cm=args.max_error_cm, min_hits=args.min_hits) for i in range(args.n)]
+    prune_traces(out, [])  # an older sweep's traces in this folder would be taken for this one's
     t0 = time.perf_counter()
     records: list = []
     interrupted = False
@@ -39,6 +40,7 @@ def cmd_sweep(args, registry) -> int:
         run_sweep(specs, args.jobs, scheduler=args.scheduler, progress=not args.quiet, records=records)
     except KeyboardInterrupt:  # keep what finished
         interrupted = True
+    prune_traces(out, records)  # what an interrupted trial left half-written
     s = summarize(mission.name, records, time.perf_counter() - t0, args.jobs, command)
     s.update(seed=args.seed, command=command, cwd=os.getcwd(), min_success=args.min_success)
     if interrupted:
@@ -135,6 +137,9 @@ def _sweep_parser(sub) -> None:
                     help="a trial with fewer hits on the target fails (default 0)")
     sw.add_argument("--min-success", type=float, default=0.95, dest="min_success", metavar="FRACTION",
                     help="exit 1 when fewer trials than this fraction succeed (default 0.95)")
+    sw.add_argument("--keep-traces", action="store_true", dest="keep_traces",
+                    help="keep every trial's trace in OUT/trials/SEED/trace.jsonl (by default only the "
+                         "failed trials' ones); `istallion monitor OUT` opens them")
     sw.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     sw.set_defaults(func=cmd_sweep)
 

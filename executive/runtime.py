@@ -132,8 +132,14 @@ class Recorder:
         self.trace.write({"type": "start", "version": TRACE_VERSION, "mission": runner.mission.name,
                           "robot": cfg.name, "seed": runner.seed, "period_s": cfg.control.period_s,
                           "tick_every": cfg.control.tick_every, "simulated": bool(self.clock.simulated),
-                          "nodes": [[n.name, type(n).__name__, n.parent.name if n.parent else None]
-                                    for n in root.iterate()]})
+                          "nodes": [self.node_entry(n) for n in root.iterate()]})
+
+    @staticmethod
+    def node_entry(node) -> list:
+        """`[name, class, parent, {type, params}]`; the fourth only for a node built from a mission."""
+        entry = [node.name, type(node).__name__, node.parent.name if node.parent else None]
+        spec = getattr(node, "spec", None)
+        return entry + [spec.info()] if spec is not None else entry
 
     def blackboard(self, initial: dict) -> None:
         self.trace.write({"type": "event", "t": 0.0, "kind": "blackboard", "values": initial})
@@ -165,10 +171,10 @@ class Recorder:
         if est is not None:
             self.history["est"].append([now, est.x_cm, est.y_cm, est.theta_deg])
 
-    def end(self, now: float, status: str, reason: str, ticks: int, stats: dict) -> None:
+    def end(self, now: float, status: str, reason: str, ticks: int, stats: dict, errors=()) -> None:
         try:
             self.trace.write({"type": "end", "t": now, "status": status, "reason": reason,
-                              "ticks": ticks, "stats": stats})
+                              "ticks": ticks, "stats": stats, "errors": list(errors)})
         finally:
             self.trace.close()
 
@@ -341,7 +347,7 @@ class Runner:
         for m in robot.modules.values():
             step(f"{_module(m)} finish()", lambda m=m: m.finish(self.status.name, self.reason))
         step("the trace's end line",
-             lambda: self.recorder.end(now, self.status.name, self.reason, self.ticks, self.stats))
+             lambda: self.recorder.end(now, self.status.name, self.reason, self.ticks, self.stats, self.errors))
 
     def _close(self) -> None:
         self._cleanup("the tree's shutdown()", self.tree.shutdown)

@@ -14,6 +14,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import shutil
 import sys
 import time
 from dataclasses import dataclass
@@ -28,7 +29,9 @@ class TrialSpec:
     seed: int
     overrides: dict
     field: str | None = None
+    # the sweep's folder: trial traces go to SWEEP_DIR/trials/<seed>/trace.jsonl (None: no trace)
     trace_dir: str | None = None
+    keep_traces: bool = False  # keep every trial's trace, not only the failed trials' ones
     # ground-truth checks: a tree that succeeds while the robot is lost, or
     # hits nothing, is not a successful trial
     max_error_cm: float | None = 5.0
@@ -50,7 +53,9 @@ def run_trial(spec: TrialSpec) -> dict:
     overrides.setdefault("driver", {})["seed"] = spec.seed
     if spec.field:
         overrides["driver"]["field"] = spec.field
-    trace = os.path.join(spec.trace_dir, f"trial_{spec.seed}.jsonl") if spec.trace_dir else None
+    trace = os.path.join(spec.trace_dir, trial_trace(spec.seed)) if spec.trace_dir else None
+    if trace:
+        os.makedirs(os.path.dirname(trace), exist_ok=True)
     t0 = time.perf_counter()
     runner = Runner(mission, config, trace_path=trace, overrides=overrides, seed=spec.seed)
     result = runner.run()
@@ -82,7 +87,36 @@ def run_trial(spec: TrialSpec) -> dict:
     err = pose_error(loc.get("pose_true"), loc.get("pose_est"))
     if err:
         rec["loc_pos_error_cm"], rec["loc_head_error_deg"] = err
+    _keep_or_drop_trace(spec, rec, trace)
     return rec
+
+
+def trial_trace(seed: int) -> str:
+    """Where a sweep keeps a trial's trace, relative to its folder (what `istallion monitor
+    SWEEP_DIR` reads)."""
+    return f"trials/{int(seed)}/trace.jsonl"
+
+
+def _keep_or_drop_trace(spec: TrialSpec, rec: dict, trace: str | None) -> None:
+    """A failed trial's trace stays (every trial's with keep_traces); the record says which."""
+    keep = trace is not None and (spec.keep_traces or not rec["success"])
+    rec["trace_kept"] = keep
+    rec["trace"] = trial_trace(spec.seed) if keep else None
+    if trace is not None and not keep:
+        shutil.rmtree(os.path.dirname(trace), ignore_errors=True)
+
+
+def prune_traces(folder: str, records: list[dict]) -> None:
+    """Remove SWEEP_DIR/trials/* that no record kept: an older sweep's, or an interrupted trial's."""
+    trials = os.path.join(folder, "trials")
+    if not os.path.isdir(trials):
+        return
+    kept = {str(r["seed"]) for r in records if r.get("trace_kept")}
+    for name in os.listdir(trials):
+        if name not in kept:
+            shutil.rmtree(os.path.join(trials, name), ignore_errors=True)
+    if not kept:
+        shutil.rmtree(trials, ignore_errors=True)
 
 
 def percentiles(values: list[float]) -> dict:

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import pathlib
+import shutil
 
 import pytest
 from ruamel.yaml import YAML
@@ -147,7 +148,8 @@ def sweep_dir(tmp_path_factory) -> pathlib.Path:
     out = tmp_path_factory.mktemp("sweep")
     rc = main(["sweep", str(MISSIONS / "short_fail.yaml"), "-n", "2", "--jobs", "1", "--out", str(out), "-q"])
     assert rc in (0, 1) and (out / "sweep.json").is_file()  # 1: the trials failed, as they should
-    simulate(out / "trials" / "1", MISSIONS / "short_fail.yaml", "--seed", "1")
+    assert (out / "trials" / "1" / "trace.jsonl").is_file()  # the sweep keeps failed trials' traces
+    shutil.rmtree(out / "trials" / "2")  # a trial without one, as with a successful trial
     return out
 
 
