@@ -11,6 +11,8 @@ import { BlackboardView, EventsView, renderSummary } from "./panels.js";
 import { Timeline } from "./timeline.js";
 import { clamp, firstAfter, lastBefore } from "./util.js";
 
+const LIVE_REDRAW_HZ = 10;  // redraws a second while following a run being written
+
 const $ = (id) => document.getElementById(id);
 
 class App {
@@ -116,7 +118,12 @@ class App {
     src.onmessage = (e) => {
       this.pending.push(JSON.parse(e.data));
       this.lines++;
-      if (!this.flushing) { this.flushing = true; requestAnimationFrame(() => this.flush()); }
+      // a live run redraws at most LIVE_REDRAW_HZ: on a 2-core robot laptop the browser's
+      // rendering competes with the control loop for the CPU
+      if (!this.flushing) {
+        this.flushing = true;
+        setTimeout(() => requestAnimationFrame(() => this.flush()), 1000 / LIVE_REDRAW_HZ);
+      }
     };
     src.addEventListener("reset", () => { src.close(); this.source = null; this.load(); });
   }
