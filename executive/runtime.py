@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import signal
 import time
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import py_trees
@@ -121,6 +121,7 @@ class Recorder:
         self.clock = clock
         self.history: dict = {"true": [], "est": []}
         self.tracker: ChangeTracker | None = None
+        self.last_us: float | None = None   # the last ultrasonic reading written
 
     def emit(self, kind: str, **data) -> None:
         """A robot event, stamped with the executive clock."""
@@ -132,6 +133,7 @@ class Recorder:
         self.trace.write({"type": "start", "version": TRACE_VERSION, "mission": runner.mission.name,
                           "robot": cfg.name, "seed": runner.seed, "period_s": cfg.control.period_s,
                           "tick_every": cfg.control.tick_every, "simulated": bool(self.clock.simulated),
+                          "geometry": asdict(cfg.geometry),
                           "nodes": [self.node_entry(n) for n in root.iterate()]})
 
     @staticmethod
@@ -158,7 +160,12 @@ class Recorder:
             tr = (truth.x_cm, truth.y_cm, truth.theta_deg)
             self.history["true"].append([now, *tr])
         self.driver_events(now, robot.driver.drain_events())
-        self.trace.write_tick(ticks, now, changes, feedback, bb, e, tr)
+        us = robot.frame.ultrasonic_cm
+        if us == self.last_us:
+            us = None
+        else:
+            self.last_us = us
+        self.trace.write_tick(ticks, now, changes, feedback, bb, e, tr, us)
 
     def driver_events(self, now: float, events) -> None:
         for ev in events or []:

@@ -4,7 +4,8 @@ Line types (documented in docs/trace.md):
   start  {type, version, mission, robot, seed, period_s, tick_every, simulated,
           nodes: [[name, class, parent, {type, params}]] (root.iterate() order: children first)}
   tick   {type, tick, t, nodes: {name: status} (changed only), feedback: {name: message} (changed
-          only), bb: {key: value} (changed only), est: [x, y, theta], true: [x, y, theta] (simulation only)}
+          only), bb: {key: value} (changed only), est: [x, y, theta], true: [x, y, theta] (simulation only),
+          us: the raw ultrasonic reading, cm (when it changed)}
   event  {type, t, kind, ...}
   end    {type, t, status, reason, ticks, stats, errors}
 Each line is one unbuffered write, so a crash loses at most the current tick.
@@ -59,7 +60,8 @@ class Trace:
         self.stream.write((dumps(obj) + "\n").encode("utf-8"))
         self.lines += 1
 
-    def write_tick(self, tick: int, t: float, nodes: dict, feedback: dict, bb: dict, est, true) -> None:
+    def write_tick(self, tick: int, t: float, nodes: dict, feedback: dict, bb: dict, est, true,
+                   us: float | None = None) -> None:
         """The per-tick line, assembled by hand: json.dumps of the whole dict costs
         more than the rest of the executive's work in a tick."""
         if self.stream is None:
@@ -75,6 +77,8 @@ class Trace:
             parts.append(',"est":[%.4f,%.4f,%.4f]' % est)
         if true is not None:
             parts.append(',"true":[%.4f,%.4f,%.4f]' % true)
+        if us is not None:   # the raw ultrasonic reading, written when it changed
+            parts.append(',"us":%s' % (repr(round(us, 2)) if math.isfinite(us) else '"%s"' % us))
         parts.append("}\n")
         self.stream.write("".join(parts).encode("utf-8"))
         self.lines += 1

@@ -12,11 +12,14 @@ from __future__ import annotations
 
 import argparse
 import asyncio
+import os
 import signal
 import sys
 
 from .model import TraceError
 from .server import DEFAULT_PORT, MonitorServer, TargetError
+
+NICENESS = 10   # how much lower than the run the monitor's process is scheduled
 
 EXIT_OK, EXIT_BAD_INPUT = 0, 2
 
@@ -51,10 +54,20 @@ def main(argv: list) -> int:
         if not 0.005 <= args.poll <= 10:
             raise TargetError(f"--poll must be 0.005 to 10 s, got {args.poll:g}")
         server = MonitorServer(args.path, args.host, args.port, poll_s=args.poll, wait=args.wait)
+        _yield_to_the_robot()
         return asyncio.run(_serve(server))
     except (TargetError, TraceError) as exc:
         print(f"istallion monitor: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
+
+
+def _yield_to_the_robot() -> None:
+    """A lower scheduling priority than the run it watches: on a small computer the
+    control loop must win the CPU when both want it."""
+    try:
+        os.nice(NICENESS)
+    except (AttributeError, OSError):  # not on this system, or not allowed: serve as we are
+        pass
 
 
 async def _serve(server: MonitorServer) -> int:

@@ -153,6 +153,7 @@ class WatchfulTrip(Trip):
         self._maneuver: Optional[Maneuver] = None
         self._maneuver_until = 0.0
         self._last_distance: Optional[float] = None
+        self._tell_plan()
 
     # -- helpers -------------------------------------------------------------
     @property
@@ -170,6 +171,13 @@ class WatchfulTrip(Trip):
         rest = self.plan[k + 1:]
         self.plan = [(p, False) for p in path[:-1]] + [(path[-1], True)] + rest if path else rest
         self.leg = None
+        self._tell_plan()
+
+    def _tell_plan(self) -> None:
+        """The waypoints still to drive, for the trace (a viewer draws the planned path)."""
+        goal = self.goal
+        self.emit("plan", points=[[round(x, 2), round(y, 2)] for (x, y), _ in self.plan],
+                  goal=[round(goal[0], 2), round(goal[1], 2)] if goal is not None else None)
 
     def _stalled(self, pose: Pose, left: float, right: float, now: float) -> bool:
         """The wheels are driven but the pose estimate has not changed for stall_s."""

@@ -119,6 +119,38 @@ def test_the_robots_are_drawn_at_the_poses_of_the_tick(page, serve, competition_
             assert angle_diff(heading, want[key][2]) < 0.5, (tick, role, heading, want[key][2])
 
 
+def us_at(trace, tick):
+    value = None
+    for r in records(trace):
+        if r["type"] == "tick":
+            if r["tick"] > tick:
+                break
+            value = r.get("us", value)
+    return value
+
+
+def test_the_sensors_the_plan_and_balls_in_flight_are_drawn(page, serve, competition_trace):
+    recs = records(competition_trace)
+    url = serve(competition_trace)
+    # the ultrasonic cone carries the tick's reading; the plan's goal is the trip's goal
+    for tick in (40, 700):
+        show(page, url, f"?tick={tick}")
+        assert float(page.get_attribute('[data-role="ultrasonic"]', "data-cm")) == us_at(competition_trace, tick)
+    plans = [r for r in recs if r.get("kind") == "plan"]
+    first_plan_tick = next(t for k, t in event_ticks(competition_trace) if k == "plan")
+    show(page, url, f"?tick={first_plan_tick + 5}")
+    goal = page.locator('[data-role="goal"]')
+    assert goal.get_attribute("visibility") == "visible"
+    assert [float(goal.get_attribute("data-x-cm")), float(goal.get_attribute("data-y-cm"))] == plans[0]["goal"]
+    # a ball is in the air just after the first shot, and none long after the last
+    shot_t = next(r["t"] for r in recs if r.get("kind") == "shot")
+    tick_in_air = next(r["tick"] for r in recs if r["type"] == "tick" and r["t"] >= shot_t + 0.2)
+    show(page, url, f"?tick={tick_in_air}")
+    assert page.locator('[data-role="ball"]').count() == 1
+    show(page, url, f"?tick={recs[-2]['tick'] if recs[-2]['type'] == 'tick' else 3000}")
+    assert page.locator('[data-role="ball"]').count() == 0
+
+
 def test_the_state_api_and_the_page_agree(page, serve, failing_trace):
     from .conftest import get_json
 

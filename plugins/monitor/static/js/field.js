@@ -10,6 +10,11 @@ import { svg, lastAtOrBefore } from "./util.js";
 
 const ROBOT_W = 16, ROBOT_L = 18;   // cm: an EV3-class robot, to scale
 const MIN_STEP_CM = 0.4;            // path points closer than this are merged
+const CONE_HALF_DEG = 15;           // the ultrasonic cone (the simulator's default model)
+const NO_ECHO_CM = 255;             // a reading this large: nothing seen
+const FLIGHT_S = 0.6;               // how long a ball is drawn flying after its shot
+// where the sensors sit when the trace gives no geometry (the default robot), cm
+const DEFAULT_GEOMETRY = { ultrasonic_offset_cm: 8, colour_behind_cm: 5, colour_separation_cm: 12 };
 
 /** Path points (x, y) with the tick each was reached, merged when closer than MIN_STEP_CM. */
 class PathPoints {
@@ -46,6 +51,14 @@ function robotGlyph(role, cls) {
     svg("circle", { class: "axle", r: 1.3 }));
 }
 
+/** True when a point (cm) lies on one of the field's gridlines. */
+function onGridline(x, y, f) {
+  const tile = f.tile_cm || 30.48, half = (f.gridline_width_cm || 1) / 2 + 0.5;
+  const near = (v, n) => { const k = Math.round(v / tile); return k >= 1 && k <= n - 1 && Math.abs(v - k * tile) <= half; };
+  const [w, h] = f.size_cm || [0, 0];
+  return near(x, Math.round(w / tile)) || near(y, Math.round(h / tile));
+}
+
 export class FieldView {
   constructor(host, readout) {
     this.host = host;
@@ -57,7 +70,7 @@ export class FieldView {
     this.paths = null;  // made with the floor: their text depends on its height
     this.host.replaceChildren();
     this.layers = {};
-    for (const name of ["floor", "grid", "things", "shots", "paths", "marks", "robots"]) {
+    for (const name of ["floor", "grid", "things", "plan", "shots", "paths", "marks", "sensors", "robots"]) {
       this.layers[name] = svg("g", { class: `layer-${name}` });
       this.host.append(this.layers[name]);
     }
@@ -68,6 +81,7 @@ export class FieldView {
     this.est = robotGlyph("robot-est", "est");
     this.tru = robotGlyph("robot-true", "true");
     this.layers.robots.append(this.est, this.tru);
+    this._buildSensors();
     this.drawn = { field: null, events: 0 };
     this.grow();
   }
@@ -199,7 +213,78 @@ export class FieldView {
         for (const g of layer.children) g.style.display = Number(g.dataset.tick) <= tick ? "" : "none";
       this.lastShown = tick;
     }
+    this._renderSensors(tick, tru || est);
+    this._renderPlan(tick, est || tru);
+    this._renderFlight(t.timeAt(tick));
     this._readout(tru, est);
+  }
+
+  // -- sensors, plan, balls in flight ------------------------------------------------
+  _buildSensors() {
+    const g = this.trace.geometry || DEFAULT_GEOMETRY;
+    this.geo = { us: g.ultrasonic_offset_cm ?? 8, behind: g.colour_behind_cm ?? 5, sep: g.colour_separation_cm ?? 12 };
+    this.cone = svg("path", { class: "cone", "data-role": "ultrasonic" });
+    this.colour = ["left", "right"].map((side) => svg("rect", { class: "colour-sensor", "data-role": `colour-${side}`,
+                                                                 width: 3, height: 3, x: -1.5, y: -1.5 }));
+    this.sensorGroup = svg("g", { class: "sensors" }, this.cone, ...this.colour);
+    this.layers.sensors.append(this.sensorGroup);
+    this.planLine = svg("polyline", { class: "plan-path", "data-role": "plan" });
+    this.goalMark = svg("circle", { class: "plan-goal", "data-role": "goal", r: 6 });
+    this.layers.plan.append(this.planLine, this.goalMark);
+    this.balls = svg("g", { class: "balls" });
+    this.layers.robots.append(this.balls);
+  }
+
+  /** The ultrasonic cone with its reading and the colour sensors, on the robot that senses. */
+  _renderSensors(tick, pose) {
+    const us = this.trace.usAt(tick);
+    if (!pose) { this.sensorGroup.setAttribute("visibility", "hidden"); return; }
+    this.sensorGroup.setAttribute("visibility", "visible");
+    const H = this.H, { us: off, behind, sep } = this.geo;
+    this.sensorGroup.setAttribute("transform", `translate(${pose[0]},${H - pose[1]}) rotate(${pose[2]})`);
+    if (us === null) this.cone.setAttribute("d", "");
+    else {
+      const r = Math.min(us, NO_ECHO_CM), a = (CONE_HALF_DEG * Math.PI) / 180;
+      const sx = r * Math.sin(a), sy = -off - r * Math.cos(a);
+      this.cone.setAttribute("d", `M0,${-off} L${-sx},${sy} A${r},${r} 0 0 1 ${sx},${sy} Z`);
+      this.cone.classList.toggle("no-echo", us >= NO_ECHO_CM);
+      this.cone.dataset.cm = us;
+    }
+    const f = this.trace.field, rad = (pose[2] * Math.PI) / 180;
+    this.colour.forEach((rect, i) => {
+      const lx = (i ? 1 : -1) * sep / 2;   // left, then right of the robot
+      rect.setAttribute("transform", `translate(${lx},${behind})`);
+      // the sensor over a gridline (field frame): x = pose + rotated offset
+      const x = pose[0] + lx * Math.cos(rad) - behind * Math.sin(rad);
+      const y = pose[1] - lx * Math.sin(rad) - behind * Math.cos(rad);
+      rect.classList.toggle("on-line", !!f && onGridline(x, y, f));
+    });
+  }
+
+  /** The plan the current trip drives, to its goal. */
+  _renderPlan(tick, pose) {
+    const plan = this.trace.planAt(tick), H = this.H;
+    if (!plan) { this.planLine.setAttribute("points", ""); this.goalMark.setAttribute("visibility", "hidden"); return; }
+    const pts = (pose ? [[pose[0], pose[1]]] : []).concat(plan.points);
+    this.planLine.setAttribute("points", pts.map((p) => `${p[0].toFixed(1)},${(H - p[1]).toFixed(1)}`).join(" "));
+    const goal = plan.goal || plan.points[plan.points.length - 1];
+    this.goalMark.setAttribute("visibility", "visible");
+    this.goalMark.setAttribute("cx", goal[0]);
+    this.goalMark.setAttribute("cy", H - goal[1]);
+    this.goalMark.dataset.xCm = goal[0]; this.goalMark.dataset.yCm = goal[1];
+  }
+
+  /** Balls between their shot and their landing, at the current time. */
+  _renderFlight(now) {
+    const H = this.H, out = [];
+    for (const ev of this.trace.events) {
+      if (ev.kind !== "shot" || ev.t > now || now >= ev.t + FLIGHT_S) continue;
+      const r = ev.rec;
+      if (!Array.isArray(r.from) || !Array.isArray(r.landed)) continue;
+      const u = (now - ev.t) / FLIGHT_S, x = r.from[0] + u * (r.landed[0] - r.from[0]), y = r.from[1] + u * (r.landed[1] - r.from[1]);
+      out.push(svg("circle", { class: "ball", "data-role": "ball", cx: x, cy: H - y, r: 2.2 + 2 * Math.sin(Math.PI * u) }));
+    }
+    this.balls.replaceChildren(...out);
   }
 
   _readout(tru, est) {

@@ -11,7 +11,7 @@ import { BlackboardView, EventsView, renderSummary } from "./panels.js";
 import { Timeline } from "./timeline.js";
 import { clamp, firstAfter, lastBefore } from "./util.js";
 
-const LIVE_REDRAW_HZ = 10;  // redraws a second while following a run being written
+const LIVE_REDRAW_HZ = 5;  // redraws a second while following a run being written
 
 const $ = (id) => document.getElementById(id);
 

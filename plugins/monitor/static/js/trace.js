@@ -42,6 +42,10 @@ export class Trace {
     this.events = [];         // {tick, t, kind, rec}
     this.kinds = new Map();   // kind -> count
     this.field = null;        // the simulator's field event, if any
+    this.geometry = null;     // the robot's nominal geometry (start line), if any
+    this.us = new Changes();  // the raw ultrasonic reading, when it changed
+    this.plans = [];          // plan events: {tick, t, points}
+    this.reached = [];        // goal_reached events: {tick, point}
     this.end = null;
     this.records = 0;
     this.shots = 0;
@@ -64,6 +68,7 @@ export class Trace {
   _start(rec) {
     this.start = rec;
     this.version = rec.version || 1;
+    this.geometry = rec.geometry && typeof rec.geometry === "object" ? rec.geometry : null;
     this.nodes = (rec.nodes || []).map((n, id) => {
       const extra = n[3] && typeof n[3] === "object" ? n[3] : {};
       return { id, name: String(n[0]), cls: String(n[1]), parent: n[2], type: extra.type || n[1], described: !!n[3],
@@ -87,6 +92,7 @@ export class Trace {
     this.t.push(rec.t);
     this.est.push(rec.est || null);
     this.tru.push(rec.true || null);
+    if (typeof rec.us === "number") this.us.push(tick, rec.us);
     const nodes = rec.nodes || {};
     let changed = false, failed = false;
     for (const name in nodes) {
@@ -115,6 +121,9 @@ export class Trace {
     this.events.push(ev);
     this.kinds.set(ev.kind, (this.kinds.get(ev.kind) || 0) + 1);
     if (ev.kind === "field" && !this.field) this.field = rec;
+    if (ev.kind === "plan" && Array.isArray(rec.points))
+      this.plans.push({ tick: ev.tick, t: rec.t, points: rec.points, goal: Array.isArray(rec.goal) ? rec.goal : null });
+    if (ev.kind === "goal_reached" && Array.isArray(rec.point)) this.reached.push({ tick: ev.tick, point: rec.point });
     if (ev.kind === "shot") { this.shots++; if (rec.hit) this.hits++; }
     if (ev.kind === "collision") this.collisions++;
   }
@@ -130,6 +139,17 @@ export class Trace {
   feedbackAt(id, tick) { return this.feedback[id].at(tick, null)[0]; }
   timeAt(tick) { return tick > 0 ? this.t[tick - 1] : 0; }
   poseAt(which, tick) { return tick > 0 ? (which === "true" ? this.tru : this.est)[tick - 1] : null; }
+  usAt(tick) { return this.us.at(tick, null)[0]; }
+
+  /** The latest plan at `tick` whose goal is not reached yet: {points, goal}, or null. */
+  planAt(tick) {
+    let plan = null;
+    for (const p of this.plans) { if (p.tick > tick) break; plan = p; }
+    if (!plan || !plan.goal) return plan && plan.points.length ? plan : null;
+    const done = this.reached.some((r) => r.tick >= plan.tick && r.tick <= tick &&
+      Math.hypot(r.point[0] - plan.goal[0], r.point[1] - plan.goal[1]) < 1);
+    return done ? null : plan;
+  }
 
   /** [{key, value, since}] of the keys set at `tick`, sorted by key. */
   blackboardAt(tick) {
