@@ -12,6 +12,7 @@ import { Timeline } from "./timeline.js";
 import { clamp, firstAfter, lastBefore } from "./util.js";
 
 const LIVE_REDRAW_HZ = 5;  // redraws a second while following a run being written
+const LIVE_PANELS_MS = 1000;  // how often the tree, blackboard and events follow a live run
 
 const $ = (id) => document.getElementById(id);
 
@@ -168,10 +169,19 @@ class App {
   renderNow(first = false) {
     const t = this.trace, tick = this.tick;
     if (!t.start) return;
-    this.tree.render(tick);
+    // following a live run, the field and the tick move at every redraw; the tree, the
+    // blackboard and the events (the costly panels) once a second, and whenever the run ends
+    const now = performance.now();
+    const panels = first || !this.follow || t.ended || now - (this.panelsAt || 0) >= LIVE_PANELS_MS;
+    if (panels) {
+      this.panelsAt = now;
+      this.tree.render(tick);
+      this.bb.render(t, tick);
+      this.events.render(tick, first || this.playing || this.follow);
+    } else if (!this.panelTimer) {  // the panels catch up even if no record comes for a while
+      this.panelTimer = setTimeout(() => { this.panelTimer = 0; this.panelsAt = 0; this.renderNow(); }, LIVE_PANELS_MS);
+    }
     this.field.render(tick);
-    this.bb.render(t, tick);
-    this.events.render(tick, first || this.playing || this.follow);
     this.timeline.setTick(tick, t.timeAt(tick));
   }
 
