@@ -428,15 +428,21 @@ def validate_options(v, registry) -> None:
 def cmd_validate(args, registry) -> int:
     if args.robot or args.field or args.instructions:
         return _validate_runs(args, registry)
-    bad = 0
-    for path in args.files:
-        errors = check_file(path, registry, args.kind)
-        for e in errors:
-            print(e, file=sys.stderr)
-        bad += bool(errors)
-        if not errors and not args.quiet:
-            print(f"{path}: ok")
+    bad = sum(_report(path, check_file(path, registry, args.kind), args.quiet) for path in args.files)
     return EXIT_BAD_INPUT if bad else EXIT_OK
+
+
+def _report(path: str, errors, quiet: bool, seen: set | None = None) -> bool:
+    """Print a file's errors (each once when `seen` collects them across files), or `ok`;
+    True when it had errors."""
+    for e in errors:
+        if seen is None or str(e) not in seen:
+            if seen is not None:
+                seen.add(str(e))
+            print(e, file=sys.stderr)
+    if not errors and not quiet:
+        print(f"{path}: ok")
+    return bool(errors)
 
 
 def _validate_runs(args, registry) -> int:
@@ -454,13 +460,7 @@ def _validate_runs(args, registry) -> int:
             errors = []
         except SourceErrors as exc:
             errors = exc.errors
-        for e in errors:
-            if str(e) not in seen:  # a robot, field or instructions problem once for all missions
-                seen.add(str(e))
-                print(e, file=sys.stderr)
-        bad += bool(errors)
-        if not errors and not args.quiet:
-            print(f"{path}: ok")
+        bad += _report(path, errors, args.quiet, seen)  # a robot, field or instructions problem once
     return EXIT_BAD_INPUT if bad else EXIT_OK
 
 
