@@ -16,9 +16,17 @@ const FLIGHT_S = 0.6;               // how long a ball is drawn flying after its
 // where the sensors sit when the trace gives no geometry (the default robot), cm
 const DEFAULT_GEOMETRY = { ultrasonic_offset_cm: 8, colour_behind_cm: 5, colour_separation_cm: 12 };
 
-/** Path points (x, y) with the tick each was reached, merged when closer than MIN_STEP_CM. */
-class PathPoints {
-  constructor(H) { this.ticks = []; this.xy = []; this.text = []; this.fed = 0; this.H = H; }
+const CHUNK = 150;                  // path points per polyline: a live run redraws only the last one
+
+/** A path drawn up to a tick: points (x, y) with the tick each was reached, merged when closer
+ *  than MIN_STEP_CM, in polylines of CHUNK points. Following a live run, only the last polyline
+ *  changes, so the browser repaints a small part of the field rather than the whole path. */
+class PathLine {
+  constructor(layer, cls, H) {
+    this.layer = layer; this.cls = cls; this.H = H;
+    this.ticks = []; this.xy = []; this.text = []; this.fed = 0;
+    this.lines = []; this.shown = [];   // polylines, and the text each shows now
+  }
   extend(poses) {
     for (let i = this.fed; i < poses.length; i++) {
       const p = poses[i];
@@ -27,17 +35,33 @@ class PathPoints {
       if (n && Math.hypot(p[0] - this.xy[n - 2], p[1] - this.xy[n - 1]) < MIN_STEP_CM) continue;
       this.ticks.push(i + 1);
       this.xy.push(p[0], p[1]);
-      this.text.push(`${p[0].toFixed(1)},${(this.H - p[1]).toFixed(1)}`);
+      this.text.push(this._xy(p));
     }
     this.fed = poses.length;
   }
-  /** SVG points up to `tick`, ending at `last` (the pose at that tick). */
-  points(tick, last) {
+  _xy(p) { return `${p[0].toFixed(1)},${(this.H - p[1]).toFixed(1)}`; }
+  /** Show the path up to `tick`, ending at `last` (the pose at that tick, or null). */
+  render(tick, last) {
     const n = lastAtOrBefore(this.ticks, tick) + 1;
-    const head = this.text.slice(0, n);
-    if (last) head.push(`${last[0].toFixed(1)},${(this.H - last[1]).toFixed(1)}`);
-    return head.join(" ");
+    const tail = last ? this._xy(last) : null;
+    const count = Math.max(1, Math.ceil((n + (tail ? 1 : 0)) / CHUNK));
+    for (let k = 0; k < Math.max(count, this.lines.length); k++) {
+      // chunk k: points [k*CHUNK, (k+1)*CHUNK], sharing its first point with chunk k-1's last
+      let text = "";
+      if (k < count) {
+        const head = this.text.slice(k * CHUNK, Math.min(n, (k + 1) * CHUNK + 1));
+        if (tail && (k + 1) * CHUNK >= n) head.push(tail);
+        text = head.join(" ");
+      }
+      if (k >= this.lines.length) {
+        this.lines.push(svg("polyline", { class: `path ${this.cls}` }));
+        this.shown.push(null);
+        this.layer.append(this.lines[k]);
+      }
+      if (this.shown[k] !== text) { this.lines[k].setAttribute("points", text); this.shown[k] = text; }
+    }
   }
+  remove() { for (const line of this.lines) line.remove(); }
 }
 
 function robotGlyph(role, cls) {
@@ -74,10 +98,8 @@ export class FieldView {
       this.layers[name] = svg("g", { class: `layer-${name}` });
       this.host.append(this.layers[name]);
     }
-    this.ghost = svg("polyline", { class: "path path-ghost" });
-    this.truePath = svg("polyline", { class: "path path-true" });
-    this.estPath = svg("polyline", { class: "path path-est" });
-    this.layers.paths.append(this.ghost, this.truePath, this.estPath);
+    // the ghost (the whole run's true path) under the paths so far
+    for (const name of ["ghost", "true", "est"]) this.layers.paths.append(svg("g", { "data-path": name }));
     this.est = robotGlyph("robot-est", "est");
     this.tru = robotGlyph("robot-true", "true");
     this.layers.robots.append(this.est, this.tru);
@@ -95,15 +117,18 @@ export class FieldView {
       this.drawn.field = key;
       this.box = box;
       this._drawFloor();
-      this.paths = { true: new PathPoints(this.H), est: new PathPoints(this.H) };
+      if (this.paths) for (const path of Object.values(this.paths)) path.remove();
+      const layer = (name) => this.layers.paths.querySelector(`[data-path=${name}]`);
+      this.paths = { ghost: new PathLine(layer("ghost"), "path-ghost", this.H),
+                     true: new PathLine(layer("true"), "path-true", this.H),
+                     est: new PathLine(layer("est"), "path-est", this.H) };
       for (const layer of [this.layers.shots, this.layers.marks]) layer.replaceChildren();
       this.drawn.events = 0;
     }
-    this.paths.true.extend(t.tru);
-    this.paths.est.extend(t.est);
+    for (const [name, poses] of [["ghost", t.tru], ["true", t.tru], ["est", t.est]]) this.paths[name].extend(poses);
     this._drawMarks();
     // the whole run's true path, faint: where the robot is going
-    this.ghost.setAttribute("points", this.paths.true.points(t.ticks, null));
+    this.paths.ghost.render(t.ticks, null);
   }
 
   _extent() {
@@ -200,8 +225,8 @@ export class FieldView {
   render(tick) {
     const t = this.trace, H = this.H;
     const tru = t.poseAt("true", tick), est = t.poseAt("est", tick);
-    this.truePath.setAttribute("points", this.paths.true.points(tick, tru));
-    this.estPath.setAttribute("points", this.paths.est.points(tick, est));
+    this.paths.true.render(tick, tru);
+    this.paths.est.render(tick, est);
     for (const [g, p] of [[this.tru, tru], [this.est, est]]) {
       if (!p) { g.setAttribute("visibility", "hidden"); delete g.dataset.xCm; delete g.dataset.yCm; delete g.dataset.thetaDeg; continue; }
       g.setAttribute("visibility", "visible");

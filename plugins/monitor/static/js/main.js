@@ -25,6 +25,7 @@ class App {
     this.follow = true;     // pinned to the newest tick (a live run); scrubbing unpins
     this.pending = [];      // live records not yet folded in
     this.lines = 0;
+    this.phase = Math.random() * (1000 / LIVE_REDRAW_HZ);  // of this page's live redraws
     this.tree = new TreeView($("tree"), $("tip"), () => {}, $("tree-count"));
     this.field = new FieldView($("field"), $("field-readout"));
     this.bb = new BlackboardView($("bb"));
@@ -92,8 +93,6 @@ class App {
   grown() {
     const t = this.trace;
     this.timeline.setRange(t.ticks);
-    this.timeline.drawMarks(t);
-    renderSummary($("summary"), t, !t.ended);
     document.body.dataset.ticks = String(t.ticks);
   }
 
@@ -117,13 +116,18 @@ class App {
     if (this.source) this.source.close();
     const src = this.source = new EventSource(`api/live?from=${this.lines}`);
     src.onmessage = (e) => {
-      this.pending.push(JSON.parse(e.data));
-      this.lines++;
+      for (const line of e.data.split("\n")) {  // an event: the records written since the last one
+        this.pending.push(JSON.parse(line));
+        this.lines++;
+      }
       // a live run redraws at most LIVE_REDRAW_HZ: on a 2-core robot laptop the browser's
-      // rendering competes with the control loop for the CPU
+      // rendering competes with the control loop for the CPU. Each page redraws at its own
+      // random phase, so that several pages do not all take the CPU at the same instant.
       if (!this.flushing) {
         this.flushing = true;
-        setTimeout(() => requestAnimationFrame(() => this.flush()), 1000 / LIVE_REDRAW_HZ);
+        const period = 1000 / LIVE_REDRAW_HZ;
+        const wait = period - ((performance.now() - this.phase) % period);
+        setTimeout(() => requestAnimationFrame(() => this.flush()), wait);
       }
     };
     src.addEventListener("reset", () => { src.close(); this.source = null; this.load(); });
@@ -137,8 +141,8 @@ class App {
     for (const r of recs) this.trace.feed(r);
     if (!hadStart && this.trace.start) this.build();
     else { this.field.grow(); this.events.grow(); this.grown(); }
-    if (this.follow) this.go(this.trace.ticks, { url: false });
-    else this.renderNow();
+    if (this.follow) this.tick = this.trace.ticks;
+    this.renderNow();  // in this frame: flush() runs in an animation frame already
   }
 
   // -- moving in time ----------------------------------------------------------------
@@ -178,6 +182,8 @@ class App {
       this.tree.render(tick);
       this.bb.render(t, tick);
       this.events.render(tick, first || this.playing || this.follow);
+      this.timeline.drawMarks(t);
+      renderSummary($("summary"), t, !t.ended);
     } else if (!this.panelTimer) {  // the panels catch up even if no record comes for a while
       this.panelTimer = setTimeout(() => { this.panelTimer = 0; this.panelsAt = 0; this.renderNow(); }, LIVE_PANELS_MS);
     }

@@ -28,10 +28,23 @@ export function renderSummary(host, trace, live) {
   pill.className = `pill big s-${status}`;
   host.querySelector("#s-reason").textContent = end ? end.reason : live ? "running…" : "";
   host.querySelector("#s-reason").title = end ? end.reason : "";
-  host.querySelector("#s-facts").replaceChildren(...facts.flatMap(([k, v]) => [
-    el("div", { class: `fact f-${k.replace(" ", "-")}${k === "errors" && errors.length ? " bad" : ""}` },
-      el("dt", { text: k }), el("dd", { text: String(v), title: String(v) }))]));
+  renderFacts(host.querySelector("#s-facts"), facts, errors.length > 0);
   host.querySelector("#s-live").hidden = !live || !!end;
+}
+
+/** The summary's facts, touching only what changed (a live page updates them every second). */
+function renderFacts(host, facts, bad) {
+  const keys = facts.map(([k]) => k).join("|");
+  if (host.dataset.keys !== keys) {
+    host.dataset.keys = keys;
+    host.replaceChildren(...facts.map(([k]) => el("div", { class: `fact f-${k.replace(" ", "-")}` },
+      el("dt", { text: k }), el("dd"))));
+  }
+  facts.forEach(([k, v], i) => {
+    const fact = host.children[i], dd = fact.children[1], text = String(v);
+    if (dd.textContent !== text) { dd.textContent = text; dd.title = text; }
+    if (k === "errors") fact.classList.toggle("bad", bad);
+  });
 }
 
 export class BlackboardView {
@@ -100,6 +113,7 @@ export class EventsView {
     this.list.replaceChildren();
     this.rows = [];
     this.current = -1;
+    this.chipped = -1;
     this.grow();
   }
 
@@ -117,7 +131,7 @@ export class EventsView {
       this.rows.push(row);
       this.list.append(row);
     }
-    this._chips();
+    if (this.chipped !== t.events.length) { this.chipped = t.events.length; this._chips(); }
   }
 
   _chips() {
