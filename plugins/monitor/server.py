@@ -6,7 +6,7 @@ for a sweep folder (its trials, each trace under /trial/<seed>/).
     /api/info             what is served: mode, source, lines, ticks, waiting, error, warnings
     /api/state?tick=N     the state at tick N, folded from the trace (docs/monitor.md)
     /api/trace?from=L     the trace's records from line L on, as JSON lines
-    /api/live?from=L      server-sent events: each record from line L on, as it is written
+    /api/live?from=L      server-sent events: the records from line L on, as they are written
     /api/sweep            (sweep) the trials
     /trial/SEED/…         (sweep) the page and /api/… of that trial's trace
 """
@@ -28,7 +28,7 @@ from .sweep import SweepError, load_sweep, trial_trace
 STATIC = os.path.join(os.path.dirname(os.path.abspath(__file__)), "static")
 DEFAULT_PORT = 8765
 KEEPALIVE_S = 15.0
-SSE_BATCH = 256          # records per write to an event stream
+SSE_BATCH = 256          # records per event of an event stream
 OPEN_TRIALS = 8          # sweep trials kept open (followed) at once
 TARGET = web.AppKey("target", object)
 CLOSING = web.AppKey("closing", asyncio.Event)
@@ -213,10 +213,12 @@ async def api_live(request: web.Request) -> web.StreamResponse:
                 break
             lines = f.model.lines
             if cursor < len(lines):
+                # what is new, as one event (one data line per record): a page then handles
+                # a few events a second, not one per record (50 a second at 50 Hz)
                 chunk = lines[cursor:cursor + SSE_BATCH]
-                await resp.write("".join(f"id: {cursor + i + 1}\ndata: {line}\n\n"
-                                         for i, line in enumerate(chunk)).encode("utf-8"))
                 cursor += len(chunk)
+                data = "".join(f"data: {line}\n" for line in chunk)
+                await resp.write(f"id: {cursor}\n{data}\n".encode("utf-8"))
             elif not await f.changed(KEEPALIVE_S):
                 await resp.write(b": keepalive\n\n")
     except (ConnectionError, RuntimeError):  # the browser went away

@@ -66,6 +66,31 @@ def test_the_backlog_comes_first_then_what_is_new(serve, tmp_path, failing_trace
         assert sse_records(resp, 7) == [json.loads(line) for line in lines[25:32]]
 
 
+def sse_events(resp, count: int, timeout: float = 10.0) -> list:
+    """The next `count` events of an event stream: each a list of its data lines."""
+    out, data = [], []
+    deadline = time.monotonic() + timeout
+    while len(out) < count and time.monotonic() < deadline:
+        line = resp.readline().decode().rstrip("\n")
+        if line.startswith("data: "):
+            data.append(line[6:])
+        elif not line and data:
+            out.append(data)
+            data = []
+    return out
+
+
+def test_what_is_new_comes_as_one_event_not_one_per_record(serve, tmp_path, failing_trace):
+    """A page handles an event per read of the file (a few a second), not one per record."""
+    lines = failing_trace.read_text().splitlines(keepends=True)
+    live = tmp_path / "trace.jsonl"
+    live.write_text("".join(lines[:30]))
+    url = serve(live, poll_s=0.02)
+    with urllib.request.urlopen(f"{url}api/live?from=12", timeout=10) as resp:
+        [backlog] = sse_events(resp, 1)
+    assert [json.loads(x) for x in backlog] == [json.loads(line) for line in lines[12:30]]
+
+
 def test_a_new_run_over_the_same_file_resets_the_page(serve, tmp_path, failing_trace):
     lines = failing_trace.read_text().splitlines(keepends=True)
     live = tmp_path / "trace.jsonl"
