@@ -82,8 +82,11 @@ def browsers(url: str, stop, out) -> None:
         for page in pages:
             page.wait_for_selector("body[data-ready]", timeout=30000)
         out.put(("ready", time.time()))
-        while not stop.is_set():
-            pages[0].wait_for_timeout(1000)
+        # the tick each page shows, when they are ready and when the run ends: nothing in
+        # between, so that this harness does not load the machine the loop runs on
+        for when in ("ready", "end"):
+            if when == "end":
+                stop.wait()
             for i, page in enumerate(pages):
                 seen[i].append(int(page.inner_text("[data-role=tick]").strip() or 0))
         browser.close()
@@ -222,7 +225,7 @@ def collect(out, child, t_start: float) -> dict:
         if kind == "ready":
             info["clients_ready_s"] = round(value - t_start, 2)
         elif kind == "seen":  # each page's shown tick, once a second: did it follow the run?
-            info["pages_followed"] = all(len(s) > 2 and s[-1] > s[0] for s in value)
+            info["pages_followed"] = all(len(s) == 2 and s[-1] > s[0] for s in value)
             info["last_ticks_shown"] = [s[-1] if s else None for s in value]
         elif kind == "records":
             info["pages_followed"] = all(n > 0 for n in value)
