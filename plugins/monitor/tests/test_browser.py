@@ -119,6 +119,30 @@ def test_the_robots_are_drawn_at_the_poses_of_the_tick(page, serve, competition_
             assert angle_diff(heading, want[key][2]) < 0.5, (tick, role, heading, want[key][2])
 
 
+PATH_POINTS = """(name) => [...document.querySelectorAll(`[data-path=${name}] polyline`)]
+  .map((p) => p.getAttribute("points")).filter((t) => t).map((t) => t.split(" ").map((xy) => xy.split(",").map(Number)))"""
+
+
+def test_the_paths_are_drawn_up_to_the_tick_in_joined_pieces(page, serve, competition_trace):
+    """Long paths are drawn in several polylines (a live run redraws only the last):
+    they join end to end, start where the run started and end at the tick's pose."""
+    url = serve(competition_trace)
+    size = next(r["size_cm"] for r in records(competition_trace) if r.get("kind") == "field")
+    ticks = [r for r in records(competition_trace) if r["type"] == "tick"]
+    as_drawn = lambda p: [round(p[0], 1), round(size[1] - p[1], 1)]  # noqa: E731 (field y up, SVG y down)
+    for tick in (640, 2900):
+        show(page, url, f"?tick={tick}")
+        for name, key in (("true", "true"), ("est", "est")):
+            pieces = page.evaluate(PATH_POINTS, name)
+            assert len(pieces) >= (2 if tick == 2900 else 1), (tick, name)  # a long path: several pieces
+            for a, b in zip(pieces, pieces[1:]):
+                assert a[-1] == b[0], (tick, name)
+            assert pieces[0][0] == pytest.approx(as_drawn(ticks[0][key]), abs=0.06)
+            assert pieces[-1][-1] == pytest.approx(as_drawn(fold(competition_trace, tick)[key]), abs=0.06)
+        ghost = page.evaluate(PATH_POINTS, "ghost")
+        assert ghost[-1][-1] == pytest.approx(as_drawn(ticks[-1]["true"]), abs=0.6)  # where the run goes
+
+
 def us_at(trace, tick):
     value = None
     for r in records(trace):
