@@ -6,7 +6,7 @@ STAMP  := $(VENV)/.installed-stamp
 MISSION ?= missions/competition.yaml
 SEED   ?= 1
 
-.PHONY: setup system test sim lint bench clean
+.PHONY: setup system test sim lint bench fuzz clean
 
 # System programs some tests use: Graphviz's dot (istallion show --format svg/png) and
 # Chromium (the web monitor's browser tests, through Playwright: plugins/monitor).
@@ -42,6 +42,11 @@ sim: $(STAMP)
 
 bench: $(STAMP)
 	for b in benchmarks/*.py; do echo "== $$b"; $(PY) $$b || exit 1; done
+
+# the long fuzz of the file loaders (tests/test_fuzz_files.py runs a bounded one in `make test`)
+FUZZ_CASES ?= 4000
+fuzz: $(STAMP)
+	$(PY) benchmarks/fuzz_files.py --cases $(FUZZ_CASES) --seed $(SEED)
 
 clean:
 	rm -rf $(VENV) out *.egg-info

@@ -20,7 +20,7 @@ from .instructions import ITEMS_KEY, TOP_KEYS as INSTRUCTION_KEYS, Instructions,
 from .mission import TOP_KEYS as MISSION_KEYS, Mission, load_mission, sorted_errors
 from .ports import PortError, Ref
 from .roles import SimulatedDriver
-from .yamlsrc import Where, load_file, where_key
+from .yamlsrc import Where, load_file, read_text, where_key
 
 DEFAULT_ROBOT = os.path.join("missions", "robots", "sim.yaml")
 FIELD_KEY = "field_size"  # the blackboard key with the field size [nx, ny] in tiles (docs/missions.md)
@@ -68,12 +68,7 @@ def file_kinds(registry) -> dict[str, FileKind]:
 def _read(path: str):
     """The parsed file (SourceError when it cannot be); a ground station's QGC WPL
     waypoint file is named instead of failing as YAML."""
-    try:
-        with open(path, encoding="utf-8") as fh:
-            head = fh.readline()
-    except (OSError, UnicodeDecodeError):
-        head = ""
-    if head.startswith("QGC WPL"):
+    if read_text(path).startswith("QGC WPL"):
         raise SourceError(path, 1, 1, QGC_WPL)
     return load_file(path)
 

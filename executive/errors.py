@@ -12,10 +12,16 @@ class IStallionError(Exception):
     """Any error the command line reports as one line, without a traceback."""
 
 
+def one_line(text: str) -> str:
+    """`text` with what would break its line (a newline, U+2028, a control character) escaped."""
+    return "".join(c if c.isprintable() else ascii(c)[1:-1] for c in str(text))
+
+
 class SourceError(IStallionError):
-    """A problem at a place in a source file (1-based line and column)."""
+    """A problem at a place in a source file (1-based line and column), on one line."""
 
     def __init__(self, path: str, line: int, col: int, message: str):
+        path, message = one_line(path), one_line(message)
         super().__init__(f"{path}:{line}:{col}: {message}")
         self.path, self.line, self.col, self.message = path, line, col, message
 
@@ -30,3 +36,15 @@ class SourceErrors(IStallionError):
 
 class DriverError(IStallionError):
     """A robot driver could not start or lost its devices."""
+
+
+class OutputError(IStallionError):
+    """The output folder, or a file in it, cannot be written (a file in the way, a
+    read-only or full disk)."""
+
+
+class Stopped(KeyboardInterrupt):
+    """SIGTERM: leave at once, as Ctrl-C does (never caught by `except Exception`)."""
+
+    def __init__(self, reason: str = "stopped by SIGTERM"):
+        super().__init__(reason)

@@ -49,6 +49,8 @@ def resolve_include(item, w: Where, stack: tuple, what: str = "file",
     if target is None:
         looked = f" (looked beside the file and in {', '.join(search)})" if search and not os.path.isabs(item) else ""
         return None, w.error(f"included {what} '{item}' does not exist{looked}")
+    if not os.path.isfile(target):
+        return None, w.error(f"included {what} '{item}' is not a regular file (a device, a pipe or a folder)")
     real = os.path.realpath(target)
     if real in stack:
         chain = " → ".join(os.path.basename(p) for p in stack + (real,))

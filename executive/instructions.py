@@ -9,6 +9,7 @@
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 from .includes import not_a_mapping, unknown_top_keys
@@ -91,6 +92,15 @@ def _like(initial, value, key, w, errors) -> tuple[bool, object]:
 TOP_KEYS = ("parameters", "items")
 
 
+def _not_finite(value):
+    """The first NaN or infinity in a parameter's value (a number, or numbers in lists
+    and mappings), or None: no instruction may carry one to the run."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return value
+    items = value.values() if isinstance(value, dict) else value if isinstance(value, list) else ()
+    return next((bad for bad in map(_not_finite, items) if bad is not None), None)
+
+
 def load_instructions(path: str) -> Instructions:
     try:
         doc = load_file(path)
@@ -107,6 +117,10 @@ def load_instructions(path: str) -> Instructions:
         errors.append(where_value(doc, "parameters", path).error("'parameters' is a mapping of name: value"))
         params = {}
     for k, v in params.items():
+        bad = _not_finite(plain(v))
+        if bad is not None:
+            errors.append(where_value(params, k, path).error(f"'{k}' must hold finite numbers, got {bad}"))
+            continue
         ins.parameters[str(k)] = plain(v)
         ins.wheres[str(k)] = where_value(params, k, path)
         ins.key_wheres[str(k)] = where_key(params, k, path)

@@ -23,6 +23,13 @@ from .yamlsrc import Where, load_file, plain, where_item, where_key, where_of, w
 TOP_KEYS = ("mission", "description", "blackboard", "include", "subtrees", "root")
 NAME_PORT = Port("name", "str", "", description="the node's name in traces and pictures", allow_ref=False)
 SPECIAL = ("subtree", "include")
+
+# How big a mission's tree may get (docs/missions.md, "Limits"): a subtree used
+# twice counts twice, so subtrees of subtrees cannot build an exponential tree.
+MAX_TREE_DEPTH = 100
+MAX_TREE_NODES = 10_000
+MAX_INCLUDE_DEPTH = 16   # files including files
+MAX_INCLUDES = 100       # includes in one mission, each use counted
 # node types with a parameter naming a blackboard key they read (a name, not a ${ref}): it must be set
 KEY_PARAMS = {"check": "key", "guard": "key"}
 # node types with a text parameter whose {key} placeholders are blackboard keys
@@ -131,6 +138,8 @@ class _Loader:
         self.bounded: list = []  # (where, port, value or Ref, node type): points with a `within` bound
         self.reads: list = []    # (where, node type, parameter, key): keys read by name (check, guard)
         self.texts: list = []    # (where, node type, parameter, text): {key} placeholders (log)
+        self.depth, self.too_deep = 0, False  # how deep node() is now; whether that was too deep once
+        self.loads = 0  # files included so far
 
     # -- files -------------------------------------------------------------
     def load(self, path: str, stack: tuple = ()) -> dict | None:
@@ -188,6 +197,12 @@ class _Loader:
         return pieces
 
     def include(self, item, w: Where, stack: tuple) -> dict | None:
+        if len(stack) >= MAX_INCLUDE_DEPTH or self.loads >= MAX_INCLUDES:
+            self.errors.append(w.error(f"includes nested deeper than {MAX_INCLUDE_DEPTH} files"
+                                       if len(stack) >= MAX_INCLUDE_DEPTH else
+                                       f"more than {MAX_INCLUDES} includes in one mission (each use counts)"))
+            return None
+        self.loads += 1
         target, error = resolve_include(item, w, stack)
         if error is not None:
             self.errors.append(error)
@@ -222,6 +237,21 @@ class _Loader:
         return self.subtree_specs[name]
 
     def node(self, raw, w: Where, path: str) -> NodeSpec | None:
+        """The node `raw`, refused past MAX_TREE_DEPTH levels (a subtree or an included
+        root counts as the levels it adds), which is said once."""
+        if self.depth >= MAX_TREE_DEPTH:
+            if not self.too_deep:
+                self.errors.append(w.error(f"the tree is deeper than {MAX_TREE_DEPTH} nodes"
+                                           " (subtrees and included roots count as the levels they add)"))
+            self.too_deep = True
+            return None
+        self.depth += 1
+        try:
+            return self._node(raw, w, path)
+        finally:
+            self.depth -= 1
+
+    def _node(self, raw, w: Where, path: str) -> NodeSpec | None:
         if isinstance(raw, str):
             type_, body, tw, body_w = raw, None, w, w
         elif isinstance(raw, dict) and len(raw) == 1:
@@ -363,6 +393,8 @@ def load_mission(path: str, registry, extra_keys=()) -> Mission:
     loader.included_blackboard = {}
     pieces = loader.load(path)
     root = loader.parse_all(pieces) if pieces is not None else None
+    if root is not None and not loader.errors:
+        _check_size(loader, root)
     blackboard = dict(loader.included_blackboard)
     if pieces is not None:
         blackboard.update(pieces["blackboard"])
@@ -376,6 +408,30 @@ def load_mission(path: str, registry, extra_keys=()) -> Mission:
                    blackboard=blackboard, root=root, requires=set(loader.requires),
                    writes=set(loader.written) - set(extra_keys), requires_at=dict(loader.requires),
                    refs=list(loader.refs), bounded=list(loader.bounded))
+
+
+def _check_size(loader: _Loader, root: NodeSpec) -> None:
+    """The tree as it will be built (each use of a subtree counted) within MAX_TREE_NODES
+    nodes and MAX_TREE_DEPTH levels; specs are shared, so their sizes are memoized."""
+    memo: dict[int, tuple[int, int]] = {}
+    todo = [root]   # without recursion: a chain of subtrees may be deeper than Python's stack
+    while todo:
+        spec = todo[-1]
+        waiting = [c for c in spec.children if id(c) not in memo]
+        if waiting:
+            todo.extend(waiting)
+            continue
+        todo.pop()
+        inner = [memo[id(c)] for c in spec.children]
+        memo[id(spec)] = (min(1 + sum(n for n, _ in inner), MAX_TREE_NODES + 1),
+                          1 + max((h for _, h in inner), default=0))
+    nodes, height = memo[id(root)]
+    if nodes > MAX_TREE_NODES:
+        loader.errors.append(root.where.error(f"the tree expands to more than {MAX_TREE_NODES} nodes"
+                                              " (each use of a subtree counts)"))
+    elif height > MAX_TREE_DEPTH:
+        loader.errors.append(root.where.error(f"the tree is deeper than {MAX_TREE_DEPTH} nodes"
+                                              " (subtrees and included roots count as the levels they add)"))
 
 
 def _never_set(key: str, known) -> str:

@@ -106,13 +106,13 @@ class Parameter:
                     value = int(value)
                 else:
                     raise PortError(f"'{self.name}' must be an integer, got {_show(value)}")
+            if abs(value) >= 2 ** 63:
+                raise PortError(f"'{self.name}' is too large an integer (at most 19 digits)")
             out = value
         elif t == "float":
             if isinstance(value, bool) or not isinstance(value, (int, float)):
                 raise PortError(f"'{self.name}' must be a number, got {_show(value)}")
-            if not math.isfinite(value):
-                raise PortError(f"'{self.name}' must be a finite number, got {value}")
-            out = float(value)
+            out = _finite(self.name, value)
         elif t == "str":
             if not isinstance(value, str):
                 raise PortError(f"'{self.name}' must be a string, got {_show(value)}")
@@ -203,7 +203,19 @@ def _point(name: str, value: Any) -> tuple[float, float]:
     if (not isinstance(value, (list, tuple)) or len(value) != 2
             or any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in value)):
         raise PortError(f"'{name}' must be a point [x, y] in tiles, got {_show(value)}")
-    return (float(value[0]), float(value[1]))
+    return (_finite(f"{name}[0]", value[0]), _finite(f"{name}[1]", value[1]))
+
+
+def _finite(name: str, value) -> float:
+    """A number as a finite float: NaN, infinities and integers too large for a float are refused."""
+    try:
+        out = float(value)
+    except OverflowError:
+        out = math.inf
+    if not math.isfinite(out):
+        shown = f"an integer of {len(str(abs(value)))} digits" if isinstance(value, int) else value
+        raise PortError(f"'{name}' must be a finite number, got {shown}")
+    return out
 
 
 def _did_you_mean(word: str, options) -> str:

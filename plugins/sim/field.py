@@ -139,6 +139,12 @@ def draw_start_pose(field: Field, rng, clearance_cm: float = 0.0) -> Pose:
 
 # --- loading and checking -------------------------------------------------
 
+# The largest field (tiles on a side), tile and number of obstacles or targets a field
+# file may give (docs/missions.md, "Limits"): the simulator's work grows with them.
+MAX_SIZE_TILES = 50
+MAX_TILE_CM = 1000.0
+MAX_ITEMS = 100
+
 TOP_SETTINGS = (
     Setting("field", "dict", description="the field (see plugins/sim/README.md)"),
     Setting("description", "str", "", description="free text"),
@@ -146,7 +152,7 @@ TOP_SETTINGS = (
 
 FIELD_SETTINGS = (
     Setting("size_tiles", "list", [12, 12], "tiles", "field size [nx, ny], whole tiles"),
-    Setting("tile_cm", "float", TILE_CM, "cm", "tile side T"),
+    Setting("tile_cm", "float", TILE_CM, "cm", "tile side T", max=MAX_TILE_CM),
     Setting("gridline_width_cm", "float", 1.0, "cm", "width of the dark gridlines", min=0.0),
     Setting("start_corner", "int", 0, "", "0 lower-left, 1 lower-right, 2 upper-right, 3 upper-left",
             min=0, max=3),
@@ -223,7 +229,7 @@ class _Checker:
         return True
 
     def numbers(self, mapping, key: str, n: int, what: str, *, integer: bool = False,
-                positive: bool = False):
+                positive: bool = False, at_most: float | None = None):
         """A list of n numbers at mapping[key]; each bad item pointed at."""
         seq = mapping[key]
         values = plain(seq)
@@ -235,20 +241,33 @@ class _Checker:
         ok = True
         for i, v in enumerate(values):
             bad = (isinstance(v, bool) or not isinstance(v, (int, float))
-                   or (integer and not float(v).is_integer()) or not math.isfinite(v))
+                   or not math.isfinite(_as_float(v)) or (integer and not float(v).is_integer()))
             if bad:
                 self.err(where_item(seq, i, self.path),
-                         f"{what}: '{key}[{i}]' must be a {'whole ' if integer else ''}number, got {_show(v)}")
+                         f"{what}: '{key}[{i}]' must be a finite {'whole ' if integer else ''}number, got {_show(v)}")
                 ok = False
             elif positive and v <= 0:
                 self.err(where_item(seq, i, self.path), f"{what}: '{key}[{i}]' must be > 0, got {v}")
+                ok = False
+            elif at_most is not None and v > at_most:
+                self.err(where_item(seq, i, self.path), f"{what}: '{key}[{i}]' must be ≤ {at_most}, got {v}")
                 ok = False
         if not ok:
             return None
         return tuple(int(v) for v in values) if integer else tuple(float(v) for v in values)
 
 
+def _as_float(value) -> float:
+    """float(value), infinite where it is too large for a float."""
+    try:
+        return float(value)
+    except OverflowError:
+        return math.inf
+
+
 def _show(value) -> str:
+    if isinstance(value, int) and not isinstance(value, bool) and abs(value) >= 10 ** 20:
+        return f"an integer of {len(str(abs(value)))} digits"
     if isinstance(value, dict):
         return "a mapping"
     if isinstance(value, list):
@@ -284,7 +303,7 @@ def _parse(doc, path: str) -> tuple[Field | None, list[SourceError]]:
 def _grid(ck: _Checker, fnode, f: dict) -> tuple[float | None, float]:
     """The field's size (into ck.size), tile side and gridline width."""
     if "size_tiles" in fnode and "size_tiles" in f:
-        ck.size = ck.numbers(fnode, "size_tiles", 2, "field", integer=True, positive=True)
+        ck.size = ck.numbers(fnode, "size_tiles", 2, "field", integer=True, positive=True, at_most=MAX_SIZE_TILES)
     tile = f.get("tile_cm", TILE_CM)
     if "tile_cm" in fnode and "tile_cm" in f and not ck.positive(fnode, "tile_cm", tile, "field"):
         tile = None
@@ -319,8 +338,17 @@ def _start(ck: _Checker, fnode, f: dict) -> tuple[bool, tuple | None, float]:
     return start_random, start_pose, start_error
 
 
+def _too_many(ck: _Checker, fnode, key: str, items) -> bool:
+    if items is not None and len(items) > MAX_ITEMS:
+        ck.err(where_value(fnode, key, ck.path), f"field: at most {MAX_ITEMS} {key}, got {len(items)}")
+        return True
+    return False
+
+
 def _obstacles(ck: _Checker, fnode, f: dict, tile, corner: int, start_random: bool) -> list:
     onode = fnode.get("obstacles") if "obstacles" in f else None
+    if _too_many(ck, fnode, "obstacles", onode):
+        return []
     obstacles = []
     for i, item in enumerate(onode or []):
         ob = _obstacle(ck, onode, i, item, tile, corner, start_random)
@@ -374,6 +402,8 @@ def _obstacle(ck: _Checker, onode, i: int, item, tile, corner: int, start_random
 
 def _targets(ck: _Checker, fnode, f: dict, tile) -> list[Target]:
     tnode = fnode.get("targets") if "targets" in f else None
+    if _too_many(ck, fnode, "targets", tnode):
+        return []
     targets = []
     for i, item in enumerate(tnode or []):
         what = f"field.targets[{i}]"
