@@ -5,13 +5,14 @@ from __future__ import annotations
 
 import argparse
 import os
+import signal
 import sys
 from importlib import metadata
 
 from .cli_files import cmd_plugins, cmd_show, cmd_validate, validate_options
 from .cli_run import _run_options, cmd_run, cmd_sim
 from .cli_sweep import _sweep_parser
-from .errors import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_INTERNAL, EXIT_OK, IStallionError, SourceErrors
+from .errors import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_INTERNAL, EXIT_OK, IStallionError, SourceErrors, Stopped
 from .registry import default_registry
 
 
@@ -78,6 +79,34 @@ def plugin_commands(registry) -> dict:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """The command line; Ctrl-C or SIGTERM at any moment (plugins loading too) is one
+    line and exit 1, never a traceback."""
+    old = _set_handler(signal.SIGTERM, _raise_stopped)
+    try:
+        return _main(argv)
+    except KeyboardInterrupt as exc:  # Ctrl-C, or SIGTERM (Stopped)
+        held = _set_handler(signal.SIGINT, signal.SIG_IGN)  # a second one must not break the line
+        _set_handler(signal.SIGTERM, signal.SIG_IGN)
+        print(f"istallion: {str(exc) or 'interrupted'}", file=sys.stderr)
+        _set_handler(signal.SIGINT, held)
+        return EXIT_FAILED
+    finally:
+        _set_handler(signal.SIGTERM, old)
+
+
+def _raise_stopped(signum, frame):
+    raise Stopped("stopped by SIGTERM")
+
+
+def _set_handler(signum, handler):
+    """Set a signal's handler; the old one (None off the main thread, where it stays)."""
+    try:
+        return signal.signal(signum, handler) if handler is not None else None
+    except (ValueError, TypeError):
+        return None
+
+
+def _main(argv: list[str] | None) -> int:
     try:
         registry = default_registry()
     except IStallionError as exc:
@@ -91,11 +120,7 @@ def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     commands = plugin_commands(registry)
     if argv and argv[0] in commands:  # a plugin's command parses its own options
-        try:
-            return commands[argv[0]](argv[1:])
-        except KeyboardInterrupt:
-            print("istallion: interrupted", file=sys.stderr)
-            return EXIT_FAILED
+        return commands[argv[0]](argv[1:])
     parser = build_parser(registry)
     args = parser.parse_args(argv)
     try:
@@ -106,9 +131,6 @@ def main(argv: list[str] | None = None) -> int:
     except IStallionError as exc:
         print(f"istallion: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    except KeyboardInterrupt:
-        print("istallion: interrupted", file=sys.stderr)
-        return EXIT_FAILED
     except BrokenPipeError:
         return EXIT_OK
     except Exception as exc:  # never a traceback for the user; say what and where

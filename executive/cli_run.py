@@ -11,12 +11,13 @@ import contextlib
 import json
 import os
 import sys
+import tempfile
 import threading
 import time
 
 from .cli_files import (DEFAULT_ROBOT, check_combination, default_robot, load_run_files, simulator_class,
                         world_label)
-from .errors import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK, IStallionError, SourceErrors
+from .errors import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK, IStallionError, OutputError, SourceErrors
 from .geometry import pose_error
 from .ports import PortError, did_you_mean
 from .roles import SimulatedDriver
@@ -25,6 +26,7 @@ from .yamlsrc import Where, load_text, plain
 PROGRESS_AFTER_S = 3.0   # wall seconds before a simulation on a terminal shows its progress line
 PROGRESS_EVERY_S = 0.25  # how often the line is updated
 CLEAR_LINE = "\r\x1b[K"
+PROBE_BYTES = 64 * 1024  # written (and removed) in the output folder before a run, to find a full disk
 
 
 def _load_run_inputs(args, registry, need_sim: bool):
@@ -174,7 +176,7 @@ def run_mission(args, registry, simulate: bool) -> int:
     if seed is None and "seed" in config.modules["driver"].settings:
         seed = config.modules["driver"].settings["seed"]
     out = args.out or os.path.join("out", os.path.splitext(os.path.basename(args.mission))[0])
-    os.makedirs(out, exist_ok=True)
+    check_out(out)
     trace_path = os.path.join(out, "trace.jsonl")
     monitor = _start_monitor(args, registry, trace_path)
     try:
@@ -195,25 +197,95 @@ def _run_and_report(args, mission, config, overrides, initial, extra, seed, out,
     with Progress(lambda: _progress_text(runner), sys.stderr) if watch else contextlib.nullcontext():
         result = runner.run()
     summary = _summary(args.mission, mission, result, seed, config)
-    with open(os.path.join(out, "summary.json"), "w", encoding="utf-8") as fh:
-        json.dump(summary, fh, indent=2, sort_keys=True)
-        fh.write("\n")
-    outputs = ["summary.json", "trace.jsonl"]
+    written = _write_summary(os.path.join(out, "summary.json"), summary)
+    outputs = (["summary.json"] if written else []) + ["trace.jsonl"]
     simulator = runner.robot.simulator if runner.robot is not None else None
+    drawn = True
     if simulator is not None:  # a simulator's own outputs (the trajectory picture)
-        try:
-            result.history["title"] = f"{mission.name} · seed {seed} · {result.status}"
-            outputs += [os.path.basename(p) for p in simulator.write_outputs(out, result.history)]
-        except Exception as exc:  # a picture must never cost the recorded run
-            print(f"istallion: could not draw the trajectory: {exc}", file=sys.stderr)
+        result.history["title"] = f"{mission.name} · seed {seed} · {result.status}"
+        drawn = _write_outputs(simulator, out, result.history, outputs)
     print(result_line(mission.name, result, summary))
     print(f"wrote {', '.join(os.path.join(out, o) for o in outputs)}")
     if result.errors:
         for e in result.errors:
             print(f"istallion: {e}", file=sys.stderr)
-    if not result.started:
+    if not result.started and not result.interrupted:
         return EXIT_BAD_INPUT
-    return EXIT_OK if result.success else EXIT_FAILED
+    return EXIT_OK if result.success and written and drawn else EXIT_FAILED
+
+
+def _write_outputs(simulator, out: str, history: dict, outputs: list) -> bool:
+    """The simulator's pictures (it leaves no half file), added to `outputs`; False when
+    Ctrl-C stopped them. One that cannot be drawn (a full disk) is one line: it never costs
+    the recorded run."""
+    try:
+        outputs += [os.path.basename(p) for p in simulator.write_outputs(out, history)]
+    except KeyboardInterrupt as exc:  # Ctrl-C or SIGTERM: the run's line still comes
+        print(f"istallion: could not draw the trajectory: {str(exc) or 'interrupted (Ctrl-C)'}", file=sys.stderr)
+        return False
+    except Exception as exc:
+        print(f"istallion: could not draw the trajectory: {_oneline(exc)}", file=sys.stderr)
+    return True
+
+
+def check_out(out: str) -> None:
+    """The output folder, made if need be, and writable: a folder in the way of
+    nothing, on a disk neither read-only nor full. Checked before anything moves,
+    without touching what an earlier run left there; OutputError says what is wrong."""
+    if os.path.exists(out) and not os.path.isdir(out):
+        raise OutputError(f"--out {out}: not a folder (a file is in the way)")
+    try:
+        os.makedirs(out, exist_ok=True)
+    except OSError as exc:
+        blocker = _file_above(out)
+        why = f"{blocker} is a file, not a folder" if blocker else exc.strerror or str(exc)
+        raise OutputError(f"--out {out}: cannot make the folder: {why}") from None
+    try:
+        fd, probe = tempfile.mkstemp(prefix=".istallion-probe-", dir=out)
+    except OSError as exc:
+        raise OutputError(f"--out {out}: cannot write there: {exc.strerror or exc}") from None
+    try:
+        with os.fdopen(fd, "wb", buffering=0) as fh:
+            fh.write(bytes(PROBE_BYTES))  # room for the first lines of the trace, at least
+    except OSError as exc:
+        raise OutputError(f"--out {out}: cannot write there: {exc.strerror or exc}") from None
+    finally:
+        _remove(probe)
+
+
+def _file_above(path: str) -> str | None:
+    """The nearest existing ancestor of `path` (or itself) when it is not a folder."""
+    p = os.path.abspath(path)
+    while not os.path.exists(p):
+        parent = os.path.dirname(p)
+        if parent == p:
+            return None
+        p = parent
+    return None if os.path.isdir(p) else (p if os.path.isabs(path) else os.path.relpath(p))
+
+
+def _write_summary(path: str, summary: dict) -> bool:
+    """summary.json; on a full disk one line and no half file (False)."""
+    try:
+        with open(path, "w", encoding="utf-8") as fh:
+            json.dump(summary, fh, indent=2, sort_keys=True)
+            fh.write("\n")
+        return True
+    except OSError as exc:
+        _remove(path)
+        print(f"istallion: could not write {path}: {exc.strerror or exc}", file=sys.stderr)
+        return False
+
+
+def _remove(path: str) -> None:
+    try:
+        os.remove(path)
+    except OSError:
+        pass
+
+
+def _oneline(exc: BaseException) -> str:
+    return " ".join(str(getattr(exc, "strerror", None) or exc).split())
 
 
 def _start_monitor(args, registry, trace_path: str):
@@ -278,7 +350,13 @@ class LiveMonitor:
             [sys.executable, "-m", "executive.cli", "monitor", self.trace_path, "--wait", "--host", self.host,
              "--port", str(self.port)], stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=self._err,
             text=True, cwd=os.getcwd(), preexec_fn=_die_with_parent if sys.platform == "linux" else None)
-        self.url = self._read_url()
+        try:
+            self.url = self._read_url()
+        except BaseException:  # Ctrl-C, SIGTERM while it starts: the earlier trace goes back
+            if had_old:
+                os.replace(aside, self.trace_path)
+            self.stop()
+            raise
         if self.url is None:
             why = self._failure()
             self.stop()

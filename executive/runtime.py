@@ -20,7 +20,7 @@ from .clock import PacedClock, SimClock, WallClock
 from .config import RobotConfig
 from .driver import OnSimulatedWorld
 from .roles import SERVICE_ORDER, SimulatedDriver
-from .errors import IStallionError
+from .errors import DriverError, IStallionError, Stopped
 from .mission import Mission
 from .nodes import ClockTimeout
 from .frame import MOTORS
@@ -45,6 +45,7 @@ class RunResult:
     overruns: int = 0
     started: bool = True  # False: the robot never came up (wrong device, no agent): bad input
     start_known: bool = False  # the world fixed the start pose and the odometer started there
+    interrupted: bool = False  # Ctrl-C or SIGTERM ended it (before the robot came up too: not bad input)
 
     @property
     def pose_known(self) -> bool:
@@ -57,10 +58,6 @@ class RunResult:
 
 
 _ZERO = {m: 0.0 for m in MOTORS}
-
-
-class _Stop(Exception):
-    """Raised from a signal handler to leave the loop at once."""
 
 
 def build_robot(config: RobotConfig, clock, emit=None, overrides: dict | None = None,
@@ -221,6 +218,7 @@ class Runner:
         self.world_driver = world_driver  # (cls, settings): run the hardware driver on a simulated world
         self.stop_reason: str | None = None
         self.robot: Robot | None = None
+        self.signals = _Signals()
 
     def request_stop(self, reason: str) -> None:
         """Stop the run at the next cycle (from another thread, a test's time-out)."""
@@ -248,13 +246,19 @@ class Runner:
         self.cycle = self.ticks = 0
         self.applied: dict = {}
         self.started = False  # the driver came up; a failure before is a setup problem (bad input)
+        self.interrupted = False
         self.start_known = False
 
     def _start(self) -> None:
         """Bring the robot up: devices, blackboard, instructions, the tree's setup."""
         robot = self.robot
         self.recorder.start(self, self.root)
-        robot.driver.start()
+        try:
+            robot.driver.start()
+        except Exception as exc:  # not a behaviour's: say whose it is
+            if isinstance(exc, IStallionError):
+                raise
+            raise DriverError(f"{_module(robot.driver)} start(): {type(exc).__name__}: {exc}") from None
         self.started = True
         self.start_known = self._start_at_known_pose()
         initial = prepare_blackboard(self.mission, robot, self.initial)
@@ -289,6 +293,8 @@ class Runner:
     def _cycle(self) -> None:
         """One control cycle; raises _Ended when the run is over."""
         robot, driver = self.robot, self.robot.driver
+        if self.recorder.trace.error is not None:  # it failed in an event a behaviour wrote
+            raise self.recorder.trace.error
         frame = driver.read()
         robot.frame = frame
         now = self.clock.now()
@@ -340,7 +346,8 @@ class Runner:
         step, drv = self._cleanup, _module(driver)
         step(f"{drv} stop_all()", driver.stop_all)
         step("the tree's stop()", lambda: root.stop(Status.INVALID) if root.status == Status.RUNNING else None)
-        step(f"{drv} command()", lambda: driver.command(_ZERO))
+        if self.started:  # commands need a started driver; stop_all() does not
+            step(f"{drv} command()", lambda: driver.command(_ZERO))
         step(f"{drv} stop_all()", driver.stop_all)
         now = self.end_time = self.clock.now()
         self.truth = step(f"{drv} true_pose()", robot.true_pose)
@@ -366,13 +373,16 @@ class Runner:
         line in the run's errors (the CLI prints them), naming what raised, and the
         cleanup goes on: the motors must stop and the trace must end whatever one step does."""
         try:
+            self.signals.armed = True  # a signal now skips this step; between two, it waits
             return fn()
-        except (KeyboardInterrupt, _Stop) as exc:  # a second Ctrl-C or a SIGTERM: skip this step
+        except KeyboardInterrupt as exc:  # a second Ctrl-C or a SIGTERM: skip this step
             problem = str(exc) or "interrupted (Ctrl-C)"
         except Exception as exc:
             problem = f"{type(exc).__name__}: {exc}"
             if what.startswith("the tree") and _origin(exc) != "the tree":
                 what = f"{_origin(exc)} in {what}"
+        finally:
+            self.signals.armed = False
         line = f"cleanup: {what}: {problem}"
         if line not in self.errors:
             self.errors.append(line)
@@ -385,29 +395,29 @@ class Runner:
 
     def run(self) -> RunResult:
         self._build()
-        old_handlers = _install_signal_handlers()
         try:
+            self.signals.install()
             self._start()
             while True:
                 self._cycle()
         except _Ended as end:
             self.status, self.reason = end.status, end.reason
-        except _Stop as exc:
-            self._fail(str(exc))
-        except KeyboardInterrupt:
-            self._fail("interrupted (Ctrl-C)")
+        except KeyboardInterrupt as exc:  # Ctrl-C, or SIGTERM (Stopped)
+            self.interrupted = True
+            self._fail(str(exc) or "interrupted (Ctrl-C)")
         except IStallionError as exc:
             self._fail(str(exc), error=True)
         except Exception as exc:  # a behaviour raised: the mission fails, the robot stops
             self._fail(f"{type(exc).__name__} in {_origin(exc)}: {exc}", error=True)
         finally:
+            self.signals.armed = False  # from here a signal only skips the cleanup step it comes in
             try:  # every step of these catches its own problems (_cleanup)
                 self._shutdown()
             finally:
                 try:
                     self._close()
                 finally:  # after the close: a SIGTERM while closing skips a step, not the rest
-                    _restore_signal_handlers(old_handlers)
+                    self.signals.restore()
         return self._result()
 
     def _result(self) -> RunResult:
@@ -420,7 +430,7 @@ class Runner:
                          pose_true=truth.as_dict() if truth else None, stats=self.stats,
                          localization=self.robot.localization, history=history, errors=self.errors,
                          overruns=self.clock.overruns,
-                         started=self.started, start_known=self.start_known)
+                         started=self.started, start_known=self.start_known, interrupted=self.interrupted)
 
 
 def _reason(root, status) -> str:
@@ -477,19 +487,38 @@ def _module(m) -> str:
     return f"{m.ROLE} '{m.NAME}'"
 
 
-def _install_signal_handlers():
-    def on_term(signum, frame):
-        raise _Stop("stopped by SIGTERM")
+class _Signals:
+    """Ctrl-C and SIGTERM during one run. While the run goes (`armed`), they end it at
+    once (KeyboardInterrupt, Stopped); once it winds down, one only skips the cleanup
+    step it comes in (Runner._cleanup arms them for each step), never the rest.
+    Ctrl-C is handled only where Python's default handler is in place (a caller that
+    set its own, such as a sweep's worker, keeps it)."""
 
-    try:
-        return signal.signal(signal.SIGTERM, on_term)
-    except ValueError:  # not the main thread: the caller handles its own signals
-        return None
+    def __init__(self):
+        self.armed = True
+        self.old: dict = {}
 
-
-def _restore_signal_handlers(old) -> None:
-    if old is not None:
+    def install(self) -> None:
+        self.armed = True
         try:
-            signal.signal(signal.SIGTERM, old)
-        except ValueError:
+            if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+                self.old[signal.SIGINT] = signal.signal(signal.SIGINT, self._on_int)
+            self.old[signal.SIGTERM] = signal.signal(signal.SIGTERM, self._on_term)
+        except ValueError:  # not the main thread: the caller handles its own signals
             pass
+
+    def _on_int(self, signum, frame):
+        if self.armed:
+            raise KeyboardInterrupt
+
+    def _on_term(self, signum, frame):
+        if self.armed:
+            raise Stopped("stopped by SIGTERM")
+
+    def restore(self) -> None:
+        for sig, old in self.old.items():
+            try:
+                signal.signal(sig, old)
+            except (ValueError, TypeError):
+                pass
+        self.old = {}

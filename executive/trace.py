@@ -15,8 +15,11 @@ from __future__ import annotations
 import copy
 import json
 import math
+import os
 from json.encoder import encode_basestring, encode_basestring_ascii
 from typing import Any
+
+from .errors import OutputError
 
 VERSION = 2  # 2: `feedback` in tick lines, each node's type and params, `errors` in the end line
 _MISSING = object()
@@ -44,21 +47,58 @@ def dumps(obj: dict) -> str:
 
 class Trace:
     """Unbuffered: each line is one write() to the file, so it is on disk
-    (in the OS) as soon as it is written and a crash loses at most the current tick."""
+    (in the OS) as soon as it is written and a crash loses at most the current tick.
 
-    def __init__(self, stream=None):
+    A write that fails (a full disk, a file too large) raises OutputError once:
+    the file is cut back to its last whole line, and later writes do nothing
+    (`error` says what happened; the run that owns the trace stops)."""
+
+    def __init__(self, stream=None, path: str = ""):
         self.stream = stream
+        self.path = path
         self.lines = 0
+        self.size = 0   # bytes of whole lines written
+        self.error: OutputError | None = None
 
     @classmethod
     def open(cls, path: str | None) -> "Trace":
-        return cls(open(path, "wb", buffering=0) if path else None)
+        if not path:
+            return cls(None)
+        try:
+            return cls(open(path, "wb", buffering=0), path)
+        except OSError as exc:
+            raise OutputError(f"{path}: cannot write the trace: {exc.strerror or exc}") from None
 
     def write(self, obj: dict) -> None:
         if self.stream is None:
             return
-        self.stream.write((dumps(obj) + "\n").encode("utf-8"))
+        self._put((dumps(obj) + "\n").encode("utf-8"))
+
+    def _put(self, data: bytes) -> None:
+        """One whole line, or none: a short write goes on; a failed one cuts the file back."""
+        view = memoryview(data)
+        try:
+            while view:
+                view = view[self.stream.write(view):]
+        except OSError as exc:
+            self._failed(exc)
+        self.size += len(data)
         self.lines += 1
+
+    def _failed(self, exc: OSError) -> None:
+        stream, self.stream = self.stream, None
+        try:
+            os.ftruncate(stream.fileno(), self.size)  # no half line at the end
+        except OSError:
+            pass
+        finally:
+            try:
+                stream.close()
+            except OSError:
+                pass
+        self.error = OutputError(f"{self.path}: {exc.strerror or exc}; the run was stopped, the trace keeps "
+                                 f"its first {self.lines} lines")
+        raise self.error from None
 
     def write_tick(self, tick: int, t: float, nodes: dict, feedback: dict, bb: dict, est, true,
                    us: float | None = None) -> None:
@@ -80,8 +120,7 @@ class Trace:
         if us is not None:   # the raw ultrasonic reading, written when it changed
             parts.append(',"us":%s' % (repr(round(us, 2)) if math.isfinite(us) else '"%s"' % us))
         parts.append("}\n")
-        self.stream.write("".join(parts).encode("utf-8"))
-        self.lines += 1
+        self._put("".join(parts).encode("utf-8"))
 
     def close(self) -> None:
         if self.stream is not None and not self.stream.closed:

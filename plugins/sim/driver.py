@@ -217,7 +217,14 @@ class SimDriver(SimulatedDriver):
             history.setdefault("collisions", self.world.collisions)
         os.makedirs(out_dir, exist_ok=True)
         path = os.path.join(out_dir, "trajectory.png")
-        plot_trajectory(path, self.field, history)
+        try:
+            plot_trajectory(path, self.field, history)
+        except BaseException:  # a full disk, Ctrl-C: no half picture left behind
+            try:
+                os.remove(path)
+            except OSError:
+                pass
+            raise
         return [path]
 
     def reset(self) -> None:
