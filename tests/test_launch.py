@@ -1,0 +1,36 @@
+"""The `istallion` command: a signal while Python is still loading the engine is
+one line and exit 1, never a traceback (istallion/__init__.py)."""
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+COMMAND = os.path.join(os.path.dirname(sys.executable), "istallion")
+
+
+def loading_time() -> float:
+    """How long `istallion --version` takes here (loading the engine, mostly)."""
+    t0 = time.monotonic()
+    subprocess.run([COMMAND, "--version"], capture_output=True, check=True, timeout=60)
+    return time.monotonic() - t0
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["ctrl-c", "sigterm"])
+def test_a_signal_while_the_engine_loads_is_one_line(sig):
+    whole = loading_time()
+    for fraction in (0.3, 0.5, 0.7):  # moments inside the import of executive and its libraries
+        proc = subprocess.Popen([COMMAND, "validate", os.path.join(ROOT, "missions", "square.yaml")],
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT)
+        time.sleep(whole * fraction)
+        proc.send_signal(sig)
+        out, err = proc.communicate(timeout=60)
+        assert "Traceback" not in err, (fraction, err)
+        if proc.returncode != 0:  # the signal came while it ran (not after it finished)
+            assert proc.returncode in (1, -sig), (fraction, proc.returncode, err)
+            assert len(err.strip().splitlines()) <= 1, (fraction, err)
