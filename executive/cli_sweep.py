@@ -14,7 +14,15 @@ from .roles import SimulatedDriver
 
 
 def cmd_sweep(args, registry) -> int:
-    from .sweep import TrialSpec, print_table, prune_traces, run_sweep, summarize, write_sweep
+    from .sweep import SweepStop
+
+    # from here to sweep.json written, a Ctrl-C or SIGTERM stops the sweep, never cuts the writing short
+    with SweepStop() as stop:
+        return _sweep(args, registry, stop)
+
+
+def _sweep(args, registry, stop) -> int:
+    from .sweep import TrialSpec, prune_traces, run_sweep, summarize
 
     _check_numbers(args)
     _check_sets(args)
@@ -35,23 +43,32 @@ def cmd_sweep(args, registry) -> int:
     prune_traces(out, [])  # an older sweep's traces in this folder would be taken for this one's
     t0 = time.perf_counter()
     records: list = []
-    interrupted = False
     try:
-        run_sweep(specs, args.jobs, scheduler=args.scheduler, progress=not args.quiet, records=records)
-    except KeyboardInterrupt:  # keep what finished
-        interrupted = True
+        run_sweep(specs, args.jobs, scheduler=args.scheduler, progress=not args.quiet, records=records, stop=stop)
+    except KeyboardInterrupt:  # outside a trial: keep what finished
+        if not stop.stop:
+            stop.note("SIGINT")
     prune_traces(out, records)  # what an interrupted trial left half-written
     s = summarize(mission.name, records, time.perf_counter() - t0, args.jobs, command)
-    s.update(seed=args.seed, command=command, cwd=os.getcwd(), min_success=args.min_success)
-    if interrupted:
-        s["interrupted"] = True
-        print(f"istallion: interrupted after {len(records)} of {len(specs)} trials; writing those",
-              file=sys.stderr)
-    paths = write_sweep(s, out) if records else []
+    s.update(seed=args.seed, command=command, cwd=os.getcwd(), min_success=args.min_success,
+             scheduler=args.scheduler, **stop.summary(specs, records))
+    return _report(s, args, out, records)
+
+
+def _report(s: dict, args, out: str, records: list) -> int:
+    """sweep.json and the table; the exit code."""
+    from .sweep import print_table, write_sweep
+
+    if s["interrupted"]:
+        print(f"istallion: interrupted after {len(records)} of {s['trials_planned']} trials "
+              f"({s['interrupted_by']}; {len(s['interrupted_seeds'])} stopped part-way, "
+              f"{len(s['not_run_seeds'])} not run); writing those", file=sys.stderr)
+    paths = write_sweep(s, out) if records or s["interrupted"] else []
     if records:
         print_table(s)
+    if paths:
         print(f"wrote {', '.join(paths)}")
-    if interrupted:
+    if s["interrupted"]:
         return EXIT_FAILED
     if not records or len([r for r in records if r["success"]]) < args.min_success * len(records):
         sys.stdout.flush()  # after the table, also when both go to one file

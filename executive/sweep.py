@@ -7,14 +7,18 @@ corner, pose error, obstacle layout, launch point and target), under the
 user's `--set`, so the engine stays ignorant of worlds; on a given field the
 seed varies only what the field leaves random. Every trial is reproducible
 on its own with the command recorded for it. The picture is drawn from plain
-data only: each record carries the driver's `layout()`.
+data only: each record carries the driver's `layout()`. One Ctrl-C or SIGTERM
+stops a sweep within seconds (SweepStop): the finished trials are kept and
+written, the others listed as stopped part-way or not run.
 """
 from __future__ import annotations
 
 import json
 import math
 import os
+import pickle
 import shutil
+import signal
 import sys
 import time
 from dataclasses import dataclass
@@ -150,45 +154,321 @@ def summarize(mission_name: str, records: list[dict], wall_s: float, jobs: int, 
     return out
 
 
+# seconds a trial gets to end after the sweep told its worker to stop (SIGTERM), before the worker is killed
+_GRACE_S = 3.0
+_POLL_S = 0.1  # how often the main process looks at a Dask cluster's trials
+
+
+class SweepStop:
+    """Ctrl-C and SIGTERM while a sweep runs (a context manager, in the main thread; elsewhere
+    it does nothing). The first signal asks the sweep to stop: the trials under way end (their
+    workers get a SIGTERM), the finished ones are kept, no new one starts. A second stops it
+    at once (the workers are killed). None of them raises while the results are written. Every
+    signal is seen, whichever handler takes it (a trial's Runner too): Python writes each one's
+    number to the wakeup pipe this reads."""
+
+    def __init__(self):
+        self.signals: list[str] = []  # what stopped the sweep, in order (signal names)
+        self.interrupted_seeds: list[int] = []  # trials started and stopped before their end
+        self.raising = False  # a trial runs in this process: the first signal raises KeyboardInterrupt in it
+        self._read = self._write = None
+        self._old: dict = {}
+        self._old_fd = -1
+
+    def __enter__(self):
+        try:
+            self._read, self._write = os.pipe()
+            for fd in (self._read, self._write):
+                os.set_blocking(fd, False)
+            self._old_fd = signal.set_wakeup_fd(self._write, warn_on_full_buffer=False)
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                self._old[sig] = signal.signal(sig, self._on_signal)
+        except ValueError:  # not the main thread: the caller handles its own signals
+            self._close_pipe()
+        return self
+
+    def __exit__(self, *exc) -> bool:
+        for sig, old in self._old.items():
+            if old is not None:  # None: a handler not set from Python, which cannot be put back
+                signal.signal(sig, old)
+        if self._write is not None:
+            signal.set_wakeup_fd(self._old_fd)
+        self._close_pipe()
+        return False
+
+    def _close_pipe(self) -> None:
+        for fd in (self._read, self._write):
+            if fd is not None:
+                os.close(fd)
+        self._read = self._write = None
+
+    def _on_signal(self, signum, frame):
+        if not self.raising:  # the signal's byte stays in the pipe: a wait on fileno() wakes
+            return
+        self.poll()
+        if len(self.signals) <= 1:
+            self.raising = False
+            raise KeyboardInterrupt
+
+    def poll(self) -> None:
+        """Take the signals the wakeup pipe holds."""
+        while self._read is not None:
+            try:
+                data = os.read(self._read, 64)
+            except BlockingIOError:
+                return
+            if not data:
+                return
+            self.signals += [signal.Signals(b).name for b in data if b in (signal.SIGINT, signal.SIGTERM)]
+
+    def note(self, what: str) -> None:
+        """Stop for another reason (a KeyboardInterrupt no signal brought, a worker that died)."""
+        self.signals.append(what)
+
+    @property
+    def stop(self) -> bool:
+        self.poll()
+        return bool(self.signals)
+
+    @property
+    def force(self) -> bool:
+        self.poll()
+        return len(self.signals) >= 2
+
+    def fileno(self) -> int | None:
+        return self._read
+
+    def summary(self, specs: list[TrialSpec], records: list[dict]) -> dict:
+        """What sweep.json says of it: whether and by what the sweep was interrupted, and the
+        trials that did not finish."""
+        done = {r["seed"] for r in records}
+        stopped = set(self.interrupted_seeds) - done
+        return {"interrupted": self.stop, "interrupted_by": self.signals[0] if self.signals else None,
+                "trials_planned": len(specs), "interrupted_seeds": sorted(stopped),
+                "not_run_seeds": sorted(s.seed for s in specs if s.seed not in done | stopped)}
+
+
 def run_sweep(specs: list[TrialSpec], jobs: int, scheduler: str | None = None, progress: bool = True,
-              records: list | None = None):
-    """Run every trial; returns the records (order of completion). Pass `records` to
-    keep what finished when the sweep is interrupted."""
+              records: list | None = None, stop: SweepStop | None = None):
+    """Run every trial; returns the records (order of completion). Pass `records` to keep
+    what finished when the sweep is interrupted, and `stop` (entered) to have it stop on
+    Ctrl-C or SIGTERM and say which trials did not finish; without it, a signal ends the
+    sweep with a KeyboardInterrupt once its workers are gone."""
     records = [] if records is None else records
+    if stop is None:
+        with SweepStop() as stop:
+            run_sweep(specs, jobs, scheduler, progress, records, stop)
+        if stop.stop:
+            raise KeyboardInterrupt
+        return records
+    if stop.stop:  # a signal while the sweep was being set up: no trial starts
+        return records
     bar = _progress(len(specs), progress)
-    if scheduler:
+    try:
+        if scheduler:
+            _run_on_dask(specs, scheduler, records, stop, bar)
+        elif jobs <= 1:
+            _run_here(specs, records, stop, bar)
+        else:
+            _run_in_workers(specs, jobs, records, stop, bar)
+    finally:
+        bar.close()
+    return records
+
+
+def _run_here(specs: list[TrialSpec], records: list, stop: SweepStop, bar) -> None:
+    """One trial after the other in this process; a signal ends the trial under way (its Runner
+    stops), and the sweep."""
+    for spec in specs:
+        if stop.stop:
+            return
+        stop.raising = True
         try:
-            from dask.distributed import Client, as_completed
-        except ImportError:
-            raise IStallionError("--scheduler needs the dask extra: pip install 'istallion[dask]'") from None
-        try:
-            client = Client(scheduler, timeout=5)
-        except Exception as exc:
-            raise IStallionError(f"--scheduler {scheduler}: cannot connect: {exc}") from None
-        try:
-            futures = client.map(run_trial, specs, pure=False)
-            for fut in as_completed(futures):
+            rec = run_trial(spec)
+        except KeyboardInterrupt:
+            if not stop.stop:
+                stop.note("SIGINT")
+        finally:
+            stop.raising = False
+        if stop.stop:
+            stop.interrupted_seeds.append(spec.seed)
+            return
+        records.append(rec)
+        bar.update(1)
+
+
+def _run_on_dask(specs: list[TrialSpec], scheduler: str, records: list, stop: SweepStop, bar) -> None:
+    try:
+        from dask.distributed import Client
+    except ImportError:
+        raise IStallionError("--scheduler needs the dask extra: pip install 'istallion[dask]'") from None
+    try:
+        client = Client(scheduler, timeout=5)
+    except Exception as exc:
+        raise IStallionError(f"--scheduler {scheduler}: cannot connect: {exc}") from None
+    pending: dict = {}
+    try:
+        pending = dict(zip(client.map(run_trial, specs, pure=False), specs))
+        while pending and not stop.stop:
+            done = [f for f in pending if f.done()]
+            for fut in done:
+                pending.pop(fut)
                 records.append(fut.result())
                 bar.update(1)
-        finally:
-            client.close()
-    elif jobs <= 1:
-        for spec in specs:
-            records.append(run_trial(spec))
-            bar.update(1)
+            if not done:
+                time.sleep(_POLL_S)
+    finally:
+        if pending:  # the cluster drops them; a trial a worker runs ends there, unread
+            try:
+                running = {k for keys in client.processing().values() for k in keys}
+            except Exception:
+                running = set()
+            stop.interrupted_seeds += [spec.seed for fut, spec in pending.items() if fut.key in running]
+            try:
+                client.cancel(list(pending))
+            except Exception:  # a cluster gone: nothing is left to cancel
+                pass
+        client.close()
+
+
+def _run_in_workers(specs: list[TrialSpec], jobs: int, records: list, stop: SweepStop, bar) -> None:
+    """The trials in `jobs` worker processes, one trial at a time each (a pipe per worker)."""
+    import multiprocessing as mp
+
+    from .registry import default_registry
+
+    default_registry()  # load the plugins once: forked workers inherit them, ready to run
+    ctx = mp.get_context("fork" if sys.platform.startswith("linux") else "spawn")
+    todo = list(reversed(specs))
+    workers: list[_Worker] = []
+    try:
+        for _ in range(min(jobs, len(specs))):
+            workers.append(_Worker(ctx))
+            workers[-1].give(todo)
+        while any(w.spec for w in workers) and not stop.stop:
+            _collect(workers, todo, records, stop, bar, _GRACE_S)
+    finally:
+        _stop_workers(workers, records, stop, bar)
+
+
+class _Worker:
+    """A worker process and the trial it runs (None: idle, or told to leave)."""
+
+    def __init__(self, ctx):
+        self.conn, child = ctx.Pipe()
+        self.proc = ctx.Process(target=_worker_main, args=(child,), daemon=True, name="istallion-sweep")
+        self.proc.start()
+        child.close()
+        self.spec: TrialSpec | None = None
+
+    def give(self, todo: list) -> None:
+        """The next trial, or None (the worker leaves)."""
+        self.spec = todo.pop() if todo else None
+        try:
+            self.conn.send(self.spec)
+        except OSError:  # it died: its trial is seen as lost when it is collected
+            pass
+
+
+def _collect(workers: list[_Worker], todo: list, records: list, stop: SweepStop, bar, timeout: float,
+             reraise: bool = True) -> None:
+    """Wait for a result (or a signal, or a worker's end) and take what came."""
+    from multiprocessing.connection import wait
+
+    busy = [w for w in workers if w.spec is not None]
+    ready = set(wait([w.conn for w in busy] + [w.proc.sentinel for w in busy]
+                     + ([stop.fileno()] if stop.fileno() is not None else []), timeout))
+    for w in busy:
+        if w.conn in ready or w.proc.sentinel in ready:
+            error = _receive(w, records, stop, bar)
+            if error is not None and reraise:
+                raise error
+            if w.spec is None and w.proc.is_alive():
+                w.give([] if stop.stop else todo)
+
+
+def _receive(w: _Worker, records: list, stop: SweepStop, bar) -> BaseException | None:
+    """A worker's message: a finished trial, a trial a signal stopped, or a trial's error
+    (returned). A worker gone without one lost its trial."""
+    seed = w.spec.seed
+    w.spec = None
+    try:
+        kind, value = w.conn.recv() if w.conn.poll() else ("lost", None)
+    except (EOFError, OSError, pickle.UnpicklingError):
+        kind, value = "lost", None
+    if kind == "done":
+        records.append(value)
+        bar.update(1)
+    elif kind == "error":
+        return value
     else:
-        import multiprocessing as mp
+        if kind == "lost" and not stop.stop:
+            w.proc.join(1)
+            stop.note(f"a worker process ended (exit code {w.proc.exitcode}) in trial {seed}")
+        stop.interrupted_seeds.append(seed)
+    return None
 
-        from .registry import default_registry
 
-        default_registry()  # load the plugins once: forked workers inherit them, ready to run
-        ctx = mp.get_context("fork" if sys.platform.startswith("linux") else "spawn")
-        with ctx.Pool(jobs) as pool:
-            for rec in pool.imap_unordered(run_trial, specs, chunksize=1):
-                records.append(rec)
-                bar.update(1)
-    bar.close()
-    return records
+def _stop_workers(workers: list[_Worker], records: list, stop: SweepStop, bar) -> None:
+    """Every worker gone: the busy ones get a SIGTERM (their Runner ends the trial), a few
+    seconds to answer (none after a second signal), then a SIGKILL."""
+    for w in workers:
+        if w.spec is not None and w.proc.is_alive():
+            os.kill(w.proc.pid, signal.SIGTERM)
+    deadline = time.monotonic() + _GRACE_S
+    while any(w.spec for w in workers) and not stop.force and time.monotonic() < deadline:
+        _collect(workers, [], records, stop, bar, max(0.0, deadline - time.monotonic()), reraise=False)
+    for w in workers:
+        if w.spec is not None:
+            stop.interrupted_seeds.append(w.spec.seed)
+            w.spec = None
+        w.proc.join(0.5)
+        if w.proc.is_alive():
+            w.proc.kill()
+            w.proc.join(1)
+        w.conn.close()
+
+
+def _worker_main(conn) -> None:
+    """A worker process: trials from the pipe until None or its end. Ctrl-C is the sweep's
+    (the main process tells the worker, with a SIGTERM); a SIGTERM ends the trial under way
+    (its Runner stops) and the worker, which says the trial was stopped."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    read, write = os.pipe()  # signals the Runner takes are written here: how a stopped trial is told
+    for fd in (read, write):
+        os.set_blocking(fd, False)
+    signal.set_wakeup_fd(write, warn_on_full_buffer=False)
+    while True:
+        try:
+            spec = conn.recv()
+        except (EOFError, OSError, KeyboardInterrupt):
+            return
+        if spec is None:
+            return
+        try:
+            rec = run_trial(spec)
+        except KeyboardInterrupt:
+            conn.send(("stopped", None))
+            return
+        except Exception as exc:
+            conn.send(("error", _picklable(exc)))
+            continue
+        try:
+            stopped = any(b in (signal.SIGINT, signal.SIGTERM) for b in os.read(read, 64))
+        except BlockingIOError:
+            stopped = False
+        conn.send(("stopped", None) if stopped else ("done", rec))
+        if stopped:
+            return
+
+
+def _picklable(exc: Exception) -> Exception:
+    try:
+        pickle.loads(pickle.dumps(exc))
+        return exc
+    except Exception:
+        return RuntimeError(f"{type(exc).__name__}: {exc}")
 
 
 def _progress(total: int, enabled: bool):
@@ -321,7 +601,8 @@ def _end_poses(ax, recs: list) -> None:
     ax.set_aspect("equal")
     ax.set_xlabel("x (cm)")
     ax.set_ylabel("y (cm)")
-    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2, fontsize=8, frameon=False)
+    if ok or bad:  # an interrupted sweep may have no trial to show
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2, fontsize=8, frameon=False)
     ax.set_title(title, fontsize=10)
 
 
@@ -365,9 +646,10 @@ def _draw_layouts(ax, recs: list, bad: list) -> str:
 def write_sweep(s: dict, out: str) -> list[str]:
     os.makedirs(out, exist_ok=True)
     path = os.path.join(out, "sweep.json")
-    with open(path, "w", encoding="utf-8") as fh:
+    with open(path + ".part", "w", encoding="utf-8") as fh:  # whole or not at all, even if killed
         json.dump(s, fh, indent=1, sort_keys=True)
         fh.write("\n")
+    os.replace(path + ".part", path)
     png = os.path.join(out, "sweep.png")
     plot_sweep(s, png)
     return [path, png]
