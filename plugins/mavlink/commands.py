@@ -3,7 +3,13 @@ table), COMMAND_ACK to the sender, a re-sent command ACKed without acting
 twice (README "Commands")."""
 from __future__ import annotations
 
+import logging
+import math
+
+from .mission import MAX_BALLS_PER_ITEM
 from .wire import mavlink
+
+log = logging.getLogger("istallion.mavlink")
 
 ARM_FORCE_MAGIC = 21196          # COMPONENT_ARM_DISARM param2: force (here: emergency stop)
 CAPABILITIES = (mavlink.MAV_PROTOCOL_CAPABILITY_MISSION_FLOAT | mavlink.MAV_PROTOCOL_CAPABILITY_PARAM_FLOAT
@@ -11,6 +17,7 @@ CAPABILITIES = (mavlink.MAV_PROTOCOL_CAPABILITY_MISSION_FLOAT | mavlink.MAV_PROT
                 | mavlink.MAV_PROTOCOL_CAPABILITY_MAVLINK2)
 ACCEPTED, DENIED = mavlink.MAV_RESULT_ACCEPTED, mavlink.MAV_RESULT_DENIED
 UNSUPPORTED = mavlink.MAV_RESULT_UNSUPPORTED
+FAILED = mavlink.MAV_RESULT_FAILED
 
 
 class Commands:
@@ -40,6 +47,15 @@ class Commands:
             mavlink.MAV_CMD_REQUEST_MESSAGE: self._request_message,
             mavlink.MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES: self._autopilot_version,
         }
+        # the parameters (0-based) each command reads: NaN or infinite there -> DENIED;
+        # the others are ignored whatever they hold (MAVLink uses NaN for "unused")
+        self.reads = {
+            mavlink.MAV_CMD_MISSION_START: (0, 1), mavlink.MAV_CMD_USER_1: (0,),
+            mavlink.MAV_CMD_DO_SET_SERVO: (0, 1), mavlink.MAV_CMD_DO_PAUSE_CONTINUE: (0,),
+            mavlink.MAV_CMD_DO_FLIGHTTERMINATION: (0,), mavlink.MAV_CMD_COMPONENT_ARM_DISARM: (0, 1),
+            mavlink.MAV_CMD_DO_SET_MISSION_CURRENT: (0,), mavlink.MAV_CMD_REQUEST_MESSAGE: (0,),
+            mavlink.MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES: (0,),
+        }
 
     def on_command(self, msg, src, now) -> None:
         if msg.get_type() == "COMMAND_LONG":
@@ -56,12 +72,28 @@ class Commands:
             self._conn.mav.command_ack_send(msg.command, last[1], 0, 0, src[0], src[1])
             return
         self._stats["commands"] += 1
-        handler = self.table.get(msg.command)
-        result = handler(p) if handler is not None else UNSUPPORTED
+        result = self._run(msg.command, p)
         if result == UNSUPPORTED:
             self._stats["commands_unsupported"] += 1
         self._last = (key, result, now)
         self._conn.mav.command_ack_send(msg.command, result, 0, 0, src[0], src[1])
+
+    def _run(self, command: int, p) -> int:
+        """The command's MAV_RESULT: its handler's, DENIED for a non-finite parameter it reads,
+        FAILED when the handler raised (one line logged; the ACK still goes out)."""
+        handler = self.table.get(command)
+        if handler is None:
+            return UNSUPPORTED
+        bad = [i + 1 for i in self.reads.get(command, range(7)) if not math.isfinite(p[i])]
+        if bad:
+            self._statustext("warning", f"cmd {command} refused: param{bad[0]} not finite ({p[bad[0] - 1]})")
+            return DENIED
+        try:
+            return handler(p)
+        except Exception as exc:        # a bad command must never stop the mission, nor go unanswered
+            self._stats["handler_errors"] += 1
+            log.warning("command %d failed: %s: %s", command, type(exc).__name__, exc)
+            return FAILED
 
     # ---- the handlers: params -> MAV_RESULT --------------------------------------
 
@@ -71,7 +103,7 @@ class Commands:
 
     def _fire_now(self, p) -> int:
         n = round(p[0])
-        if abs(p[0] - n) > 1e-6 or n < 0:
+        if abs(p[0] - n) > 1e-6 or not 0 <= n <= MAX_BALLS_PER_ITEM:
             return DENIED
         return self._fire(max(1, int(n)))
 

@@ -9,7 +9,7 @@ z down, yaw in radians clockwise from north (seen from above).  So
 MISSION_ITEM_INT carries local x/y as metres * 1e4 (the MAVLink definition of
 the INT form for local frames).  MAVProxy 1.8 multiplies x/y by 1e7 for every
 command with a location, whatever the frame; `decode_local_xy` tells the two
-apart by size (see LOCAL_LIMIT_M).
+apart by the field (see int_xy_scale).
 """
 from __future__ import annotations
 
@@ -19,11 +19,12 @@ from executive import wrap360
 
 LOCAL_INT_SCALE = 1e4      # MISSION_ITEM_INT x/y in a local frame: metres * 1e4
 MAVPROXY_INT_SCALE = 1e7   # what MAVProxy 1.8 applies to every located command
-# No point of a playing field is this far from the origin; read as metres*1e4,
-# a MAVProxy-scaled coordinate is 1000 times too far, so anything beyond this
-# limit is MAVProxy's 1e7 form.  Ambiguous only for true points closer than
-# LOCAL_LIMIT_M / 1000 = 2 cm to a wall, where no robot centre can be.
-LOCAL_LIMIT_M = 20.0
+# "auto" reads 1e7 only when the point read as 1e4 lies outside the field and read
+# as 1e7 at least this far inside every wall (no robot centre is nearer a wall).
+# Read as 1e7, any coordinate of a field point (<= 64 tiles, 19.5 m) is within
+# 2 cm of a wall, so a true MAVLink point is never re-read unless it lies 50 m or
+# more out on both axes; a MAVProxy point nearer a wall than this is refused.
+WALL_MARGIN_CM = 5.0
 
 
 def field_to_ned_m(x_cm: float, y_cm: float) -> tuple[float, float]:
@@ -42,11 +43,12 @@ def field_to_mission_int(x_cm: float, y_cm: float) -> tuple[int, int]:
     return int(round(north * LOCAL_INT_SCALE)), int(round(east * LOCAL_INT_SCALE))
 
 
-def int_xy_scale(x: int, y: int, mode: str = "auto", limit_m: float = LOCAL_LIMIT_M) -> float:
+def int_xy_scale(x: int, y: int, mode: str = "auto", field_cm: tuple[float, float] | None = None) -> float:
     """The factor a local MISSION_ITEM_INT x/y was multiplied by.
 
-    mode "1e4" (MAVLink), "1e7" (MAVProxy 1.8) or "auto": 1e4 unless the
-    point, read as 1e4, lies beyond limit_m (then it can only be 1e7).
+    mode "1e4" (MAVLink), "1e7" (MAVProxy 1.8) or "auto": 1e4, unless the point
+    read as 1e4 lies outside the field (width, height in cm) and read as 1e7
+    at least WALL_MARGIN_CM inside every wall.  Without a field "auto" is 1e4.
     """
     if mode == "1e4":
         return LOCAL_INT_SCALE
@@ -54,13 +56,21 @@ def int_xy_scale(x: int, y: int, mode: str = "auto", limit_m: float = LOCAL_LIMI
         return MAVPROXY_INT_SCALE
     if mode != "auto":
         raise ValueError(f"xy scale mode is 'auto', '1e4' or '1e7', got {mode!r}")
-    far = max(abs(x), abs(y)) / LOCAL_INT_SCALE > limit_m
-    return MAVPROXY_INT_SCALE if far else LOCAL_INT_SCALE
+    if field_cm is None:
+        return LOCAL_INT_SCALE
+
+    def inside(scale: float, margin: float) -> bool:
+        x_cm, y_cm = ned_m_to_field(x / scale, y / scale)
+        return margin <= x_cm <= field_cm[0] - margin and margin <= y_cm <= field_cm[1] - margin
+
+    mavproxy = inside(MAVPROXY_INT_SCALE, WALL_MARGIN_CM) and not inside(LOCAL_INT_SCALE, 0.0)
+    return MAVPROXY_INT_SCALE if mavproxy else LOCAL_INT_SCALE
 
 
-def decode_local_xy(x: int, y: int, mode: str = "auto", limit_m: float = LOCAL_LIMIT_M) -> tuple[float, float]:
+def decode_local_xy(x: int, y: int, mode: str = "auto",
+                    field_cm: tuple[float, float] | None = None) -> tuple[float, float]:
     """Field point (x_cm, y_cm) of a LOCAL_NED MISSION_ITEM_INT's x/y."""
-    scale = int_xy_scale(x, y, mode, limit_m)
+    scale = int_xy_scale(x, y, mode, field_cm)
     return ned_m_to_field(x / scale, y / scale)
 
 

@@ -12,6 +12,7 @@ field y), and MAV_CMD_USER_1 (param1 = balls) for fire items.
 """
 from __future__ import annotations
 
+import math
 import time
 
 from executive import TILE_CM
@@ -221,7 +222,8 @@ class GroundStation:
             *self.target, name.encode("ascii"), float(value), mavlink.MAV_PARAM_TYPE_REAL32))
         echoed = self.until(lambda m: m.param_value if m.get_type() == "PARAM_VALUE" and m.param_id == name
                             else None, timeout, tick)
-        if not (echoed == float32(value) or abs(echoed - value) <= 1e-4 * max(1.0, abs(value))):
+        close = math.isfinite(value) and abs(echoed - value) <= 1e-4 * max(1.0, abs(value))
+        if not (echoed == float32(value) or close):
             raise ParamRejected(name, value, echoed)
         return echoed
 

@@ -45,6 +45,7 @@ from .urls import listen_problem, url_problem
 log = logging.getLogger("istallion.mavlink")
 
 DELIVER_STEP_S = 0.01        # vehicle time per step while the in-process ground station talks
+XY_SCALES = {"auto": "auto", "mavlink": "1e4", "mavproxy": "1e7"}   # link setting -> VehicleOptions
 SECURITY_REPORT_S = 1.0      # at most one link_rejected event per second of executive time
 STATS_TRACED = ("messages_in", "messages_out", "bad_data", "signing_rejected", "signing_unsigned_rejected",
                 "signing_bad_signature", "signing_replayed", "param_set_rejected", "uploads_ok",
@@ -87,6 +88,11 @@ class MavlinkLink(Link):
         Setting("telemetry_hz", "float", 5.0, "Hz", "LOCAL_POSITION_NED + ATTITUDE rate", min=0.1, max=50.0),
         Setting("max_messages_per_cycle", "int", 64, "", "messages read per control cycle at most (a flood "
                 "waits for the next cycle instead of stretching this one)", min=1),
+        Setting("xy_scale", "str", "auto", "", "how a local MISSION_ITEM_INT's x/y are read: mavlink (metres "
+                "x 1e4), mavproxy (x 1e7, MAVProxy's wp load), auto (x 1e7 only when x 1e4 puts the point outside "
+                "the field and x 1e7 inside it, 5 cm from the walls)", choices=tuple(XY_SCALES)),
+        Setting("mavlink2_only", "bool", True, "", "refuse parameter sets, mission uploads and commands sent "
+                "in MAVLink 1 frames (they cannot be signed); false: take them on an unsigned link"),
         Setting("allow_unsigned_fire", "bool", False, "", "accept fire commands and fire items on an "
                 "unsigned link on a real robot (`istallion run --allow-unsigned-fire`; a simulation always "
                 "may fire)"),
@@ -227,7 +233,8 @@ class MavlinkLink(Link):
         from .vehicle import Vehicle, VehicleOptions
 
         options = VehicleOptions(telemetry_hz=st["telemetry_hz"], link_timeout_s=st["link_timeout_s"],
-                                 max_messages_per_service=st["max_messages_per_cycle"])
+                                 max_messages_per_service=st["max_messages_per_cycle"],
+                                 xy_scale=XY_SCALES[st["xy_scale"]], mavlink2_only=st["mavlink2_only"])
         try:
             vehicle = Vehicle(st["url"], system_id=st["system_id"], component_id=st["component_id"],
                               params=bb.specs, signing_key=self._key, options=options)

@@ -9,13 +9,15 @@ On the wire (MAVLink mission microservice):
   waypoint  MAV_CMD_NAV_WAYPOINT in MAV_FRAME_LOCAL_NED; MISSION_ITEM_INT x/y
             = NED metres * 1e4 (NED x = field y, NED y = field x), or
             MAVProxy's 1e7 (see frames.decode_local_xy); MISSION_ITEM x/y in
-            metres.  z and params 1-4 are ignored (a ground rover).
+            metres.  z and params 1-4 are ignored (a ground rover), but every
+            field must be finite (check_finite).
   fire      MAV_CMD_USER_1, param1 = balls (0 means 1); any frame.
             MAV_CMD_DO_SET_SERVO is taken as one ball (servo and PWM ignored).
 Downloads always give fire items back as MAV_CMD_USER_1.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 from executive import TILE_CM
@@ -31,9 +33,10 @@ MAV_FRAME_MISSION = 2
 MAV_MISSION_ACCEPTED = 0
 MAV_MISSION_UNSUPPORTED_FRAME = 2
 MAV_MISSION_UNSUPPORTED = 3
-MAV_MISSION_INVALID_PARAM1 = 6
+MAV_MISSION_INVALID_PARAM1 = 6          # .. PARAM4 = 9, PARAM5_X = 10, PARAM6_Y = 11, PARAM7 = 12
 MAV_MISSION_INVALID_PARAM5_X = 10
 MAV_MISSION_INVALID_PARAM6_Y = 11
+ITEM_FIELDS = ("param1", "param2", "param3", "param4", "x", "y", "z")   # INVALID_PARAM1 + index
 
 MAX_BALLS_PER_ITEM = 255
 
@@ -65,6 +68,16 @@ def _balls(param1: float) -> int:
     return max(1, int(n))
 
 
+def check_finite(command: int, values) -> None:
+    """ItemRejected (INVALID_PARAMn of the first bad field) unless every one of an item's
+    param1..4, x, y, z is a finite number.  A waypoint's param4 (yaw) may be NaN:
+    common.xml's "use the current yaw heading mode" (QGroundControl sends it)."""
+    for i, (name, value) in enumerate(zip(ITEM_FIELDS, values)):
+        if math.isfinite(value) or (command == MAV_CMD_NAV_WAYPOINT and name == "param4" and value != value):
+            continue
+        raise ItemRejected(MAV_MISSION_INVALID_PARAM1 + i, f"{name} not finite ({value})")
+
+
 def decode_item(command: int, frame: int, param1: float, x, y, *, is_int: bool,
                 xy_mode: str = "auto", field_cm: tuple[float, float] | None = None,
                 tile_cm: float = TILE_CM) -> dict:
@@ -79,7 +92,7 @@ def decode_item(command: int, frame: int, param1: float, x, y, *, is_int: bool,
             raise ItemRejected(MAV_MISSION_UNSUPPORTED_FRAME,
                                f"waypoints must be in MAV_FRAME_LOCAL_NED (1), got frame {frame}")
         if is_int:
-            x_cm, y_cm = frames.decode_local_xy(int(x), int(y), xy_mode)
+            x_cm, y_cm = frames.decode_local_xy(int(x), int(y), xy_mode, field_cm)
         else:
             x_cm, y_cm = frames.ned_m_to_field(float(x), float(y))
         if field_cm is not None:

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import copy
 
-from .mission import ItemRejected, MissionUpload, decode_item, encode_item
+from .mission import ItemRejected, MissionUpload, check_finite, decode_item, encode_item
 from .telemetry import ACTIVE_STATES, MISSION_PROGRESS
 from .wire import mavlink
 
@@ -99,6 +99,7 @@ class MissionProtocol:
             return
         is_int = msg.get_type() == "MISSION_ITEM_INT"
         try:
+            check_finite(msg.command, (msg.param1, msg.param2, msg.param3, msg.param4, msg.x, msg.y, msg.z))
             record = decode_item(msg.command, msg.frame, msg.param1, msg.x, msg.y, is_int=is_int,
                                  xy_mode=self._options.xy_scale, field_cm=self._field_cm(),
                                  tile_cm=self._options.tile_cm)

@@ -1,7 +1,14 @@
 """The vehicle's connection: opening it, reading one message at a time
-without blocking, and counting what could not be read (urls.py checks the URL)."""
+without blocking, and counting what could not be read (urls.py checks the URL).
+
+A listening UDP vehicle sends to its ground stations only (README "Ground
+stations on UDP"): pymavlink's udpin would send to every address it ever heard
+from; here the destinations are a bounded set of HEARTBEAT senders
+(`admit`), dropped after a silence (`expire`), plus, while a message is being
+answered, its sender (`reply_to`)."""
 from __future__ import annotations
 
+import errno
 import logging
 import socket
 
@@ -10,6 +17,7 @@ from .wire import mavlink, mavutil
 log = logging.getLogger("istallion.mavlink")
 
 PARTIAL = object()    # read(): a datagram was read that completed no frame
+UDP_MAX = 65535
 
 
 class Transport:
@@ -21,9 +29,16 @@ class Transport:
         # UDP: one datagram holds whole frames, never part of one (see read)
         self._datagrams = isinstance(self.conn, mavutil.mavudp)
         self._stats = stats
-        if self._datagrams and self.conn.udp_server:
+        self._server = self._datagrams and self.conn.udp_server
+        self._last_addr = None              # where the last datagram came from (listening UDP)
+        self._stations: dict = {}           # address -> last HEARTBEAT time: the destinations
+        self._reply = None                  # the sender being answered, while it is
+        if self._server:
             # bound now; without SO_REUSEADDR no later listener can share the port
             self.conn.port.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 0)
+            # pymavlink's write sends to conn.clients: from now on the set kept here
+            self.conn.timeout = 0
+            self.conn.clients = set()
 
     def read(self):
         """The next message, a BAD_DATA, PARTIAL (bytes read, no frame yet) or None
@@ -35,7 +50,7 @@ class Transport:
             mav = conn.mav
             msg = mav.parse_char(b"")           # frames still buffered from the last datagram
             if msg is None:
-                data = conn.recv()
+                data = self._recv()
                 if not data:
                     return None
                 # a frame never spans datagrams: what is left of the last one
@@ -54,6 +69,52 @@ class Transport:
             self.count_bad(0)
             self._reset_parser()
             return None
+
+    def _recv(self) -> bytes:
+        if not self._server:
+            return self.conn.recv()
+        try:
+            data, self._last_addr = self.conn.port.recvfrom(UDP_MAX)
+        except OSError as exc:
+            if exc.errno in (errno.EAGAIN, errno.EWOULDBLOCK, errno.ECONNREFUSED):
+                return b""
+            raise
+        return data
+
+    # ---- who a listening UDP vehicle sends to ---------------------------------------
+
+    def reply_to(self, on: bool) -> None:
+        """While on, what is sent goes to the last datagram's sender too (the answer to
+        its message), ground station or not."""
+        if not self._server:
+            return
+        clients = self.conn.clients
+        if self._reply is not None and self._reply not in self._stations:
+            clients.discard(self._reply)
+        self._reply = self._last_addr if on else None
+        if self._reply is not None:
+            clients.add(self._reply)
+
+    def admit(self, now: float, limit: int) -> bool:
+        """The last datagram's sender, a ground station's HEARTBEAT: a destination from now
+        on, if it is one already or fewer than `limit` are; True if it is one (or the
+        connection has a single peer anyway)."""
+        if not self._server:
+            return True
+        addr = self._last_addr
+        if addr not in self._stations and len(self._stations) >= limit:
+            return False
+        self._stations[addr] = now
+        self.conn.clients.add(addr)
+        return True
+
+    def expire(self, now: float, timeout_s: float) -> None:
+        """Drop the ground stations silent for more than timeout_s."""
+        for addr, last in list(self._stations.items()):
+            if now - last > timeout_s:
+                del self._stations[addr]
+                if addr != self._reply:
+                    self.conn.clients.discard(addr)
 
     def count_bad(self, nbytes: int) -> None:
         self._stats["bad_data"] += 1
@@ -74,10 +135,9 @@ class Transport:
 
     def peer(self) -> str | None:
         """HOST:PORT the last datagram came from (a listening UDP vehicle), else None."""
-        seen = getattr(self.conn, "clients_last_alive", None) if self._datagrams else None
-        if not seen:
+        if self._last_addr is None:
             return None
-        host, port = max(seen, key=seen.get)        # pymavlink stamps each sender as it reads
+        host, port = self._last_addr[:2]
         return f"{host}:{port}"
 
     def close(self) -> None:

@@ -32,12 +32,18 @@ from .wire import mavlink
 
 log = logging.getLogger("istallion.mavlink")
 
+# messages that change the vehicle: refused in a MAVLink 1 frame (it cannot be signed) unless
+# mavlink2_only is off; every other MAVLink 1 message (HEARTBEAT, reads) is handled
+WRITES = frozenset(("PARAM_SET", "MISSION_COUNT", "MISSION_ITEM", "MISSION_ITEM_INT", "MISSION_CLEAR_ALL",
+                    "MISSION_SET_CURRENT", "COMMAND_LONG", "COMMAND_INT"))
+
 STATS = ("messages_in", "bad_data", "bad_bytes", "unknown_messages", "not_for_us",
          "param_sets", "param_set_rejected", "param_unknown",
          "signing_rejected", "signing_bad_signature", "signing_replayed", "signing_unsigned_rejected",
          "uploads_ok", "uploads_failed", "upload_retries", "upload_duplicates", "items_unexpected",
          "downloads", "commands", "commands_unsupported", "commands_duplicate",
-         "ftp_naks", "setup_signing_ignored", "handler_errors", "service_calls", "service_capped")
+         "ftp_naks", "setup_signing_ignored", "mavlink1_refused", "ground_stations_refused",
+         "handler_errors", "service_calls", "service_capped")
 
 
 @dataclass
@@ -56,6 +62,9 @@ class VehicleOptions:
     statustext_max_chunks: int = 4     # longer texts are truncated with "..."
     command_dedupe_s: float = 3.0      # a re-sent COMMAND_LONG (confirmation>0) within this: ACK only
     allow_unsigned_ids: frozenset = frozenset()   # with a key: message ids still taken unsigned
+    mavlink2_only: bool = True         # refuse MAVLink 1 frames that change something (WRITES)
+    max_ground_stations: int = 4       # listening UDP: HEARTBEAT senders sent telemetry at once
+    ground_station_timeout_s: float = 5.0   # ... each dropped after this long without a HEARTBEAT
 
 
 class Vehicle:
@@ -130,6 +139,7 @@ class Vehicle:
         if telemetry.t0 is None:
             telemetry.t0 = now
         self._stats["service_calls"] += 1
+        self._transport.expire(now, self.options.ground_station_timeout_s)
         handled = self._read_messages(now)
         self._missions.poll(now)
         self._param_protocol.stream()
@@ -149,11 +159,15 @@ class Vehicle:
             handled += 1
             if msg is PARTIAL:
                 continue
+            self._transport.reply_to(True)     # an answer goes to the sender, ground station or not
             try:
                 self._dispatch(msg, now)
-            except Exception:   # a bad link message must never stop the mission
+            except Exception as exc:   # a bad link message must never stop the mission
                 self._stats["handler_errors"] += 1
-                log.exception("error handling %s", msg.get_type())
+                log.warning("error handling %s: %s: %s", msg.get_type(), type(exc).__name__, exc)
+                log.debug("error handling %s", msg.get_type(), exc_info=True)
+            finally:
+                self._transport.reply_to(False)
         else:
             self._stats["service_capped"] += 1
         return handled
@@ -219,9 +233,9 @@ class Vehicle:
         return out
 
     def ground_stations(self) -> list[dict]:
-        """Every ground station heard so far (a system, component and address not heard
-        before), first heard first: {"system", "component", "address" (HOST:PORT on UDP,
-        else None)}."""
+        """Every ground station taken so far (a system, component and address not heard
+        before; on UDP only those given a place: README "Ground stations on UDP"), first
+        first: {"system", "component", "address" (HOST:PORT on UDP, else None)}."""
         return [dict(g) for g in self._ground_stations]
 
     def send_status(self) -> None:
@@ -259,9 +273,27 @@ class Vehicle:
         if not self._addressed_to_us(msg):
             self._stats["not_for_us"] += 1
             return
+        if kind in WRITES and self.options.mavlink2_only and msg.get_msgbuf()[0] == mavlink.PROTOCOL_MARKER_V1:
+            self._refuse_mavlink1(msg, kind, src)
+            return
         handler = self._handlers.get(kind)
         if handler is not None:
             handler(msg, src, now)
+
+    def _refuse_mavlink1(self, msg, kind: str, src) -> None:
+        """A MAVLink 1 write: refused with the answer its protocol expects (the kept value,
+        DENIED), after a STATUSTEXT saying why."""
+        self._stats["mavlink1_refused"] += 1
+        self.statustext("warning", f"MAVLink 1 {kind} refused: send changes in MAVLink 2")
+        mav = self._conn.mav
+        if kind == "PARAM_SET":
+            name = msg.param_id.upper()
+            if name in self.params:
+                self._param_protocol.send(name)
+        elif kind.startswith("COMMAND"):
+            mav.command_ack_send(msg.command, mavlink.MAV_RESULT_DENIED, 0, 0, src[0], src[1])
+        elif kind != "MISSION_SET_CURRENT":
+            mav.mission_ack_send(src[0], src[1], mavlink.MAV_MISSION_DENIED, mavlink.MAV_MISSION_TYPE_MISSION)
 
     def _addressed_to_us(self, msg) -> bool:
         ts = getattr(msg, "target_system", None)
@@ -271,13 +303,18 @@ class Vehicle:
         return tc is None or tc in (0, self.component_id)
 
     def _on_heartbeat(self, msg, src, now) -> None:
-        if msg.type == mavlink.MAV_TYPE_GCS:
-            if self._last_gcs_heartbeat is None:
-                self._telemetry.next_heartbeat = now      # answer a new ground station at once
-            self._last_gcs_heartbeat = now
-            heard = {"system": src[0], "component": src[1], "address": self._transport.peer()}
-            if heard not in self._ground_stations:
-                self._ground_stations.append(heard)
+        """A ground station: a telemetry destination (on a signed link only if it signed),
+        while there is room for it (max_ground_stations); only those count for link loss."""
+        if msg.type != mavlink.MAV_TYPE_GCS or (self._signed and not msg.get_signed()):
+            return
+        if not self._transport.admit(now, self.options.max_ground_stations):
+            self._stats["ground_stations_refused"] += 1
+            return
+        self._last_gcs_heartbeat = now
+        heard = {"system": src[0], "component": src[1], "address": self._transport.peer()}
+        if heard not in self._ground_stations:
+            self._ground_stations.append(heard)
+            self._telemetry.next_heartbeat = now      # answer a new ground station at once
 
     def _on_ftp(self, msg, src, now) -> None:
         body, nak = ftp_answer(bytes(msg.payload))

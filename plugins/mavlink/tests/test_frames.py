@@ -12,6 +12,9 @@ def test_field_point_maps_to_ned_north_east_in_metres():
     assert frames.ned_m_to_field(1.0, 0.3) == pytest.approx((30.0, 100.0))
 
 
+FIELD = (365.76, 365.76)   # 12 x 12 tiles
+
+
 def test_mission_int_is_ned_metres_times_1e4():
     assert frames.field_to_mission_int(30.48, 60.96) == (6096, 3048)
     assert frames.decode_local_xy(6096, 3048) == pytest.approx((30.48, 60.96))
@@ -20,16 +23,21 @@ def test_mission_int_is_ned_metres_times_1e4():
 def test_mavproxy_1e7_form_decodes_to_the_same_point():
     # MAVProxy sends file metres * 1e7: 0.6096 m north, 0.3048 m east
     x, y = int(0.6096 * 1e7), int(0.3048 * 1e7)
-    assert frames.decode_local_xy(x, y) == pytest.approx((30.48, 60.96), abs=1e-4)
+    assert frames.decode_local_xy(x, y, field_cm=FIELD) == pytest.approx((30.48, 60.96), abs=1e-4)
+    assert frames.decode_local_xy(x, y) == pytest.approx((30480.0, 60960.0), abs=1e-1)   # no field: no guess
     assert frames.decode_local_xy(x, y, mode="1e7") == pytest.approx((30.48, 60.96), abs=1e-4)
     # forcing 1e4 reads it 1000 times too far
     assert frames.decode_local_xy(x, y, mode="1e4") == pytest.approx((30480.0, 60960.0), abs=1e-1)
 
 
-def test_scale_detection_boundary():
-    # 20 m read as 1e4 is the limit: just inside is MAVLink's form, beyond is MAVProxy's
-    assert frames.int_xy_scale(200000, 0) == 1e4
-    assert frames.int_xy_scale(0, -200001) == 1e7
+def test_scale_detection_reads_1e7_only_when_that_alone_is_inside_the_field():
+    assert frames.int_xy_scale(12000, 20000, field_cm=FIELD) == 1e4      # inside read as 1e4
+    assert frames.int_xy_scale(12000000, 20000000, field_cm=FIELD) == 1e7
+    assert frames.int_xy_scale(990000, 10000, field_cm=FIELD) == 1e4     # 99 m north: outside either way
+    assert frames.int_xy_scale(-12000000, 20000000, field_cm=FIELD) == 1e4
+    assert frames.int_xy_scale(12000000, 400000, field_cm=FIELD) == 1e4     # read 1e7: 4 cm from a wall
+    assert frames.int_xy_scale(12000000, 500000, field_cm=FIELD) == 1e7     # 5 cm: a robot centre can be
+    assert frames.int_xy_scale(12000000, 20000000) == 1e4                 # no field known: MAVLink's
     with pytest.raises(ValueError):
         frames.int_xy_scale(0, 0, mode="metres")
 

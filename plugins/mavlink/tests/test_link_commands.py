@@ -98,3 +98,24 @@ def test_stop_ends_the_run_and_the_ground_station_hears_how(tmp_path):
     finally:
         gcs.close()
     assert result.status == "FAILURE" and result.reason == "stopped by the ground station"
+
+
+def test_nan_disarm_and_nan_terminate_are_denied_and_the_run_goes_on(tmp_path):
+    run = SimRun(tmp_path)
+    gcs = run.gcs()
+    nan = float("nan")
+    try:
+        gcs.connect()
+        gcs.start()
+        until_state(gcs, "running")
+        for params in ((nan,), (0, nan), (0, float("inf"))):
+            assert gcs.command(mavlink.MAV_CMD_COMPONENT_ARM_DISARM, *params) == mavlink.MAV_RESULT_DENIED
+        assert gcs.command(mavlink.MAV_CMD_DO_FLIGHTTERMINATION, nan) == mavlink.MAV_RESULT_DENIED
+        time.sleep(0.2)
+        assert run.thread.is_alive() and run.runner.robot.estop_reason is None
+        gcs.stop()                                   # a real stop still works
+    finally:
+        gcs.close()
+    result = run.wait()
+    assert result.reason == "stopped by the ground station"
+    assert run.events("estop") == [] and len(run.events("link_stop")) == 1
