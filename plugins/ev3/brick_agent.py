@@ -15,10 +15,19 @@ This file holds three things, used by both connections of the ev3 driver:
   `local` connection imports it directly; the agent serves it over TCP.
 * the wire protocol: newline-delimited JSON, one request and one reply per
   control cycle (`encode_message`, `LineBuffer`).
-* the server (`AgentServer`, `main`): one client at a time (a new client
-  replaces the old one), and every motor stops when the client disconnects,
-  when no request arrives for the watchdog time, and when the agent exits
-  (SIGTERM, SIGINT, SIGHUP, atexit).
+* the server (`AgentServer`, `main`): one client at a time, and every motor
+  stops when the client disconnects, when no request arrives for the watchdog
+  time, and when the agent exits (SIGTERM, SIGINT, SIGHUP, atexit).
+
+The driving client keeps the brick while it sends: a new connection is
+refused (one error line, then closed) unless the driving client has been
+silent for the watchdog time or is gone; then the new one takes over and the
+old one's motors stop. Sends never wait: a client that leaves more than
+MAX_UNSENT_BYTES of replies unread has its requests left unread (so the
+watchdog stops the motors), and one whose replies find no room for the
+watchdog time is dropped. A request line longer than MAX_LINE_BYTES (or one
+that is not a JSON object) gets an error line; the connection is closed and
+the motors stop.
 
 Requests (one JSON object per line, "seq" is echoed in the reply):
     {"op": "hello", "ports": {"left": "outA", ...}, "stop_action": "brake",
@@ -31,6 +40,8 @@ Replies: {"ok": true, "seq": 7, "reading": {"t": s, "tacho": {"left": deg},
           "ultrasonic_cm": 25.5, "colour": {"left": 48.0, "right": 51.0}},
           "watchdog_stops": 0}
       or {"ok": false, "seq": 7, "error": "port in1: expected ..."}
+An error without "seq" ends the connection: a refused client ("busy: ..."),
+a line that is too long or not JSON.
 """
 # Python 3.5: no f-strings, no variable annotations, json.loads needs str.
 import argparse
@@ -49,7 +60,11 @@ PROTOCOL_VERSION = 1
 AGENT_VERSION = "1.0"
 DEFAULT_PORT = 8765
 DEFAULT_WATCHDOG_S = 0.5
-MAX_LINE_BYTES = 65536
+MAX_LINE_BYTES = 65536      # longest request line, without its newline
+MAX_UNSENT_BYTES = 16384    # replies a client leaves unread before its requests wait
+SEND_BUFFER_BYTES = 16384   # the kernel's send buffer per client: ~80 replies, so a client
+                            # that reads nothing is found out at once, not after megabytes
+RECEIVE_BYTES = 16384       # read per call: a batch of requests is a bounded batch of replies
 
 MOTOR_ROLES = ("left", "right", "m1", "m2")
 SENSOR_ROLES = ("ultrasonic", "colour_left", "colour_right")
@@ -357,7 +372,11 @@ def encode_message(message):
 
 
 class LineBuffer(object):
-    """Bytes from a stream in, whole JSON messages out."""
+    """Bytes from a stream in, whole JSON messages out.
+
+    A line (without its newline) may be at most MAX_LINE_BYTES long: a longer
+    one, complete or not, raises ProtocolError and the buffer starts empty.
+    """
 
     def __init__(self):
         self._pending = b""
@@ -370,12 +389,17 @@ class LineBuffer(object):
             if end < 0:
                 break
             line, self._pending = self._pending[:end], self._pending[end + 1:]
+            if len(line) > MAX_LINE_BYTES:
+                self._too_long()
             if line.strip():
                 messages.append(decode_line(line))
         if len(self._pending) > MAX_LINE_BYTES:
-            self._pending = b""
-            raise ProtocolError("a message longer than {} bytes".format(MAX_LINE_BYTES))
+            self._too_long()
         return messages
+
+    def _too_long(self):
+        self._pending = b""
+        raise ProtocolError("a message longer than {} bytes".format(MAX_LINE_BYTES))
 
 
 def decode_line(line):
@@ -398,6 +422,9 @@ def _log(text):
 
 
 class _Session(object):
+    """The driving client: its socket (non-blocking), what it sent, what it has
+    not read yet."""
+
     def __init__(self, sock, peer):
         self.sock = sock
         self.peer = peer
@@ -405,21 +432,62 @@ class _Session(object):
         self.devices = None
         self.last_request = time.monotonic()
         self.tripped = False   # the watchdog stopped the motors since the last request
+        self.unsent = b""       # replies the client has not taken yet
+        self.stalled_since = None   # when sending last made no progress
+
+    def backed_up(self):
+        """Too many replies unread: the agent stops reading this client's requests."""
+        return len(self.unsent) > MAX_UNSENT_BYTES
+
+    def send(self, data=b""):
+        """Send what the socket takes now, never waiting; raises OSError if the link is lost."""
+        self.unsent += data
+        if not self.unsent:
+            return
+        try:
+            sent = self.sock.send(self.unsent)
+        except (BlockingIOError, InterruptedError):
+            sent = 0
+        self.unsent = self.unsent[sent:]
+        if not self.unsent or sent:
+            self.stalled_since = None if not self.unsent else time.monotonic()
+        elif self.stalled_since is None:
+            self.stalled_since = time.monotonic()
 
     def stop(self):
         if self.devices is not None:
             for problem in self.devices.stop_all():
                 _log("could not stop {}".format(problem))
 
-    def close(self):
+    def close(self, last_words=None):
+        """Stop the motors, say last_words if the socket takes them now, close."""
         self.stop()
         if self.devices is not None:
             self.devices.close()
             self.devices = None
-        try:
-            self.sock.close()
-        except OSError:
-            pass
+        _close_socket(self.sock, None if last_words is None else self.unsent + last_words)
+
+
+def _close_socket(sock, last_words=None):
+    """Close a client's socket; last_words first if they fit without waiting,
+    and what the client already sent is read away so they are not lost to a reset."""
+    try:
+        if last_words is not None:
+            sock.setblocking(False)
+            sock.send(last_words)
+            for _ in range(16):
+                if not sock.recv(65536):
+                    break
+    except OSError:
+        pass
+    try:
+        sock.shutdown(socket.SHUT_RDWR)
+    except OSError:
+        pass
+    try:
+        sock.close()
+    except OSError:
+        pass
 
 
 class AgentServer(object):
@@ -429,12 +497,14 @@ class AgentServer(object):
         self.watchdog_s = watchdog_s
         self.sysfs_root = sysfs_root
         self.watchdog_stops = 0
+        self.refused = 0
+        self._refusal_logged = 0.0
         self.session = None
         self.signals = None
         self.listener = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
         self.listener.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         self.listener.bind((host, port))
-        self.listener.listen(2)
+        self.listener.listen(8)
         self.address = self.listener.getsockname()
 
     def serve_forever(self, signals=None):
@@ -446,28 +516,58 @@ class AgentServer(object):
         finally:
             self.shutdown()
 
+    def _deadline(self, session, max_wait):
+        """How long select may wait: until the watchdog or the send timeout is due."""
+        timeout = max_wait
+        due = []
+        if session is not None and session.devices is not None and not session.tripped:
+            due.append(session.last_request + self.watchdog_s)
+        if session is not None and session.stalled_since is not None:
+            due.append(session.stalled_since + self.watchdog_s)
+        for t in due:
+            left = max(0.0, t - time.monotonic())
+            timeout = left if timeout is None else min(timeout, left)
+        return timeout
+
     def serve_once(self, max_wait=None):
-        """Wait for one event (a client, a request, the watchdog) and handle it."""
+        """Wait for one event (a client, a request, a reply to send on, the
+        watchdog) and handle it. Nothing here waits on a client: sends only
+        take what the socket takes at once (see _Session.send)."""
         session = self.session
-        readable = [self.listener] + ([session.sock] if session else [])
+        readable = [self.listener]
+        writable = []
+        if session is not None:
+            if not session.backed_up():
+                readable.append(session.sock)
+            if session.unsent:
+                writable.append(session.sock)
         if self.signals is not None:
             readable.append(self.signals.wake_fd)
-        timeout = max_wait
-        if session is not None and session.devices is not None and not session.tripped:
-            left = max(0.0, session.last_request + self.watchdog_s - time.monotonic())
-            timeout = left if timeout is None else min(timeout, left)
-        ready = select.select(readable, [], [], timeout)[0]
+        ready, can_send, _ = select.select(readable, writable, [], self._deadline(session, max_wait))
         if self.signals is not None and self.signals.wake_fd in ready:
             self.signals.drain()
             if self.signals.received is not None:
                 return  # serve_forever leaves and stops the motors
-        if self.listener in ready:
-            self._accept()
+        if session is not None and session.sock in can_send:
+            self._send(session)
         if session is not None and session is self.session and session.sock in ready:
             self._receive(session)
+        if self.listener in ready:
+            self._accept()
+        self._check_timeouts()
+
+    def _check_timeouts(self):
+        """A client whose replies found no room for the watchdog time is dropped;
+        a client silent for the watchdog time has its motors stopped."""
         session = self.session
-        if (session is not None and session.devices is not None and not session.tripped
-                and time.monotonic() - session.last_request >= self.watchdog_s):
+        if session is None:
+            return
+        now = time.monotonic()
+        if session.stalled_since is not None and now - session.stalled_since >= self.watchdog_s:
+            self._drop(session, "reads no replies (none taken for {:.2f} s)".format(self.watchdog_s))
+            return
+        if (session.devices is not None and not session.tripped
+                and now - session.last_request >= self.watchdog_s):
             session.tripped = True
             was_running = session.devices.any_running()
             session.stop()  # always: stopping a stopped motor costs nothing
@@ -476,24 +576,58 @@ class AgentServer(object):
                 _log("watchdog: no request for {:.2f} s, motors stopped".format(self.watchdog_s))
 
     def _accept(self):
-        sock, peer = self.listener.accept()
+        """The take-over rule: a new client gets the brick when there is no
+        client, or the one there has been silent for the watchdog time (its
+        motors are stopped and it is dropped); otherwise it is refused."""
+        try:
+            sock, peer = self.listener.accept()
+        except OSError:
+            return
+        sock.setblocking(False)
         sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
-        if self.session is not None:
-            _log("client {} replaces {}; motors stopped".format(peer, self.session.peer))
-            self.session.close()
+        sock.setsockopt(socket.SOL_SOCKET, socket.SO_SNDBUF, SEND_BUFFER_BYTES)
+        old = self.session
+        if old is not None:
+            silent = time.monotonic() - old.last_request
+            if silent < self.watchdog_s:
+                self._refuse(sock, peer, old, silent)
+                return
+            _log("client {} replaces {} (silent for {:.2f} s); motors stopped".format(peer, old.peer, silent))
+            old.close()
         else:
             _log("client {} connected".format(peer))
         self.session = _Session(sock, peer)
 
-    def _drop(self, session, why):
+    def _refuse(self, sock, peer, driving, silent):
+        self.refused += 1
+        error = ("busy: client {}:{} is driving (last request {:.2f} s ago); a new client gets in "
+                 "once it disconnects or is silent for {:.2f} s").format(
+                     driving.peer[0], driving.peer[1], silent, self.watchdog_s)
+        _close_socket(sock, encode_message({"ok": False, "error": error}))
+        now = time.monotonic()
+        if now - self._refusal_logged >= 1.0:   # a flood of connections is not a flood of lines
+            self._refusal_logged = now
+            _log("refused client {}: {} (refused so far: {})".format(peer, error, self.refused))
+
+    def _drop(self, session, why, last_words=None):
         _log("client {} {}; motors stopped".format(session.peer, why))
-        session.close()
+        session.close(last_words)
         if self.session is session:
             self.session = None
 
+    def _send(self, session):
+        try:
+            session.send()
+            return True
+        except OSError as exc:
+            self._drop(session, "lost ({})".format(exc))
+            return False
+
     def _receive(self, session):
         try:
-            data = session.sock.recv(65536)
+            data = session.sock.recv(RECEIVE_BYTES)
+        except (BlockingIOError, InterruptedError):
+            return
         except OSError as exc:
             self._drop(session, "lost ({})".format(exc))
             return
@@ -503,26 +637,23 @@ class AgentServer(object):
         try:
             messages = session.buffer.feed(data)
         except ProtocolError as exc:
-            session.stop()
-            self._reply(session, {"ok": False, "error": str(exc)})
+            reply = {"ok": False, "error": "{}; closing the connection".format(exc),
+                     "watchdog_stops": self.watchdog_stops}
+            self._drop(session, "sent {}".format(exc), encode_message(reply))
             return
+        out = []
         for message in messages:
             session.last_request = time.monotonic()
             session.tripped = False
             reply = self._handle(session, message)
             if "seq" in message:
                 reply["seq"] = message["seq"]
-            if not self._reply(session, reply):
-                return
-
-    def _reply(self, session, reply):
-        reply["watchdog_stops"] = self.watchdog_stops
+            reply["watchdog_stops"] = self.watchdog_stops
+            out.append(encode_message(reply))
         try:
-            session.sock.sendall(encode_message(reply))
-            return True
+            session.send(b"".join(out))
         except OSError as exc:
             self._drop(session, "lost ({})".format(exc))
-            return False
 
     def _handle(self, session, message):
         op = message.get("op")

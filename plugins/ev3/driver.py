@@ -32,6 +32,7 @@ import select
 import shutil
 import signal
 import socket
+import stat
 import subprocess
 import sys
 import tempfile
@@ -53,6 +54,7 @@ DEVICE_SETTINGS = {"left_motor": "left", "right_motor": "right", "m1": "m1", "m2
 START_HINT = "start it on the brick: python3 brick_agent.py --port {port} --watchdog 0.5"
 AGENT_SCRIPT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "brick_agent.py")
 SIM_AGENT_WATCHDOG_S = 0.5   # as on a brick
+TEMP_PREFIX = "istallion-ev3-"   # + pid + "-": a temporary tree, removed at close (or by the next run)
 
 
 def _device_setting(name, default, choices, what):
@@ -163,7 +165,8 @@ class Ev3Driver(Driver, RunsOnSimulatedWorld):
             if os.path.exists(root) and (not os.path.isdir(root) or os.listdir(root)):
                 raise DriverError(f"driver ev3: sim_tree {root!r} must be a new or empty directory")
         else:
-            self._temp_dir = tempfile.mkdtemp(prefix="istallion-ev3-")
+            _remove_dead_trees()
+            self._temp_dir = tempfile.mkdtemp(prefix=f"{TEMP_PREFIX}{os.getpid()}-")
             root = os.path.join(self._temp_dir, "sys-class")
         self._fake = FakeSysfs(root, self._sim_layout(), world=world)
         self._world = world
@@ -219,17 +222,20 @@ class Ev3Driver(Driver, RunsOnSimulatedWorld):
         if proc is None:
             return
         self._agent_proc = None
-        if proc.poll() is None:
-            proc.send_signal(signal.SIGTERM)   # it stops every motor and exits
-            try:
+        try:
+            if proc.poll() is None:
+                proc.send_signal(signal.SIGTERM)   # it stops every motor and exits
                 proc.wait(5)
-            except subprocess.TimeoutExpired:
+        except subprocess.TimeoutExpired:
+            pass
+        finally:   # also on a Ctrl-C while it takes its time: no agent is left behind
+            if proc.poll() is None:
                 proc.kill()
                 proc.wait(5)
-        proc.stdout.close()
-        if self._agent_log is not None:
-            self._agent_log.close()
-            self._agent_log = None
+            proc.stdout.close()
+            if self._agent_log is not None:
+                self._agent_log.close()
+                self._agent_log = None
 
     # -- Driver ---------------------------------------------------------------
     def start(self) -> None:
@@ -290,20 +296,26 @@ class Ev3Driver(Driver, RunsOnSimulatedWorld):
                 pass  # the agent stops the motors itself when the link is gone
 
     def close(self) -> None:
-        self.stop_all()
+        """Stop, let go of the devices and the agent, remove the temporary tree:
+        each step also when one before it raised or was interrupted (Ctrl-C)."""
+        _every_step(self.stop_all, self._close_devices, self._close_link, self._stop_spawned_agent,
+                    self._remove_sim_tree)
+
+    def _close_devices(self) -> None:
         if self._devices is not None:
-            self._devices.close()
-            self._devices = None
+            devices, self._devices = self._devices, None
+            devices.close()
+
+    def _close_link(self) -> None:
         if self._link is not None:
-            self._link.close()
-            self._link = None
-        self._stop_spawned_agent()
-        if self._fake is not None:
-            self._fake.close()
-            self._fake = None
-        if self._temp_dir is not None:
-            shutil.rmtree(self._temp_dir, ignore_errors=True)
-            self._temp_dir = None
+            link, self._link = self._link, None
+            link.close()
+
+    def _remove_sim_tree(self) -> None:
+        fake, self._fake = self._fake, None
+        temp_dir, self._temp_dir = self._temp_dir, None
+        _every_step(fake.close if fake is not None else None,
+                    (lambda: shutil.rmtree(temp_dir, ignore_errors=True)) if temp_dir else None)
 
     def stats(self) -> dict:
         out = {"agent_watchdog_stops": self.watchdog_stops} if self._link is not None else {}
@@ -328,6 +340,8 @@ class Ev3Driver(Driver, RunsOnSimulatedWorld):
             raise DriverError(f"lost the brick agent at {self.where}: {exc}") from None
         self.watchdog_stops = reply.get("watchdog_stops", self.watchdog_stops)
         if not reply.get("ok"):
+            if "seq" not in reply:   # the agent ended the connection (busy, a bad line)
+                self._link.close()
             raise DriverError(f"brick agent at {self.where}: {reply.get('error', 'no reason given')}")
         return reply
 
@@ -353,6 +367,44 @@ def _check_wiring(wiring: dict) -> None:
             problems.append(f"{port}: the {role} device is a {kind} and does not fit this port")
     if problems:
         raise DriverError("driver ev3: sim_wiring: " + "; ".join(problems))
+
+
+def _every_step(*steps) -> None:
+    """Run every step (None: skipped), also after one raised or was interrupted;
+    then raise the first problem."""
+    first = None
+    for step in steps:
+        try:
+            if step is not None:
+                step()
+        except BaseException as exc:   # a Ctrl-C too: the later steps still run
+            first = first or exc
+    if first is not None:
+        raise first
+
+
+def _remove_dead_trees() -> None:
+    """Remove the temporary trees of simulations that died without closing (SIGKILL):
+    ours (this user's), named after a process that no longer exists."""
+    top = tempfile.gettempdir()
+    try:
+        names = os.listdir(top)
+    except OSError:
+        return
+    for name in names:
+        pid = name[len(TEMP_PREFIX):].split("-")[0]
+        if not name.startswith(TEMP_PREFIX) or not pid.isdigit():
+            continue
+        path = os.path.join(top, name)
+        try:
+            info = os.lstat(path)
+            os.kill(int(pid), 0)
+            continue                       # its simulation is still running
+        except ProcessLookupError:
+            if stat.S_ISDIR(info.st_mode) and info.st_uid == os.getuid():
+                shutil.rmtree(path, ignore_errors=True)
+        except (OSError, OverflowError):
+            continue                       # not ours to judge (another user's process, gone already)
 
 
 def _die_with_parent() -> None:
@@ -408,7 +460,8 @@ class _AgentLink:
             if not data:
                 raise ConnectionError("the agent closed the connection")
             for reply in self._buffer.feed(data):
-                if reply.get("seq") == self._seq:
+                # an error without seq ends the connection (refused: busy; a bad line)
+                if reply.get("seq") == self._seq or ("seq" not in reply and not reply.get("ok")):
                     return reply
 
     def close(self) -> None:

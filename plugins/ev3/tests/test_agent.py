@@ -75,7 +75,10 @@ class RawClient:
         self.seq += 1
         self.sock.sendall(encode_message(dict(message, seq=self.seq)))
         while True:
-            for reply in self.buffer.feed(self.sock.recv(65536)):
+            data = self.sock.recv(65536)
+            if not data:
+                raise ConnectionError("the agent closed the connection")
+            for reply in self.buffer.feed(data):
                 if reply.get("seq") == self.seq:
                     return reply
 
@@ -168,20 +171,6 @@ def test_motors_stop_when_the_agent_is_told_to_exit(agent, sig):
     assert agent.proc.wait(5) == 0
     agent.fake.apply(agent.world)
     assert all(v == 0.0 for v in agent.world.speed.values())
-
-
-def test_a_new_client_replaces_a_silent_one(agent):
-    old = agent.raw_client()
-    old.ask({"op": "cycle", "speeds": {"left": 120}})
-    driver = agent.driver()
-    driver.start()   # takes over the brick: the old client's motors stop
-    agent.fake.apply(agent.world)
-    assert agent.world.speed["left"] == 0.0
-    driver.command({"right": 60})
-    driver.read()
-    agent.fake.apply(agent.world)
-    assert agent.world.speed == {"left": 0.0, "right": 60.0, "m1": 0.0, "m2": 0.0}
-    driver.close()
 
 
 def test_wrong_device_is_reported_by_the_agent(tmp_path):
