@@ -22,7 +22,7 @@ def cmd_sweep(args, registry) -> int:
 
 
 def _sweep(args, registry, stop) -> int:
-    from .sweep import TrialSpec, prune_traces, run_sweep, summarize
+    from .sweep import TrialSpec, internal_error, prune_traces, run_sweep, summarize
 
     _check_numbers(args)
     _check_sets(args)
@@ -43,16 +43,26 @@ def _sweep(args, registry, stop) -> int:
     prune_traces(out, [])  # an older sweep's traces in this folder would be taken for this one's
     t0 = time.perf_counter()
     records: list = []
+    bug = None
     try:
         run_sweep(specs, args.jobs, scheduler=args.scheduler, progress=not args.quiet, records=records, stop=stop)
     except KeyboardInterrupt:  # outside a trial: keep what finished
         if not stop.stop:
             stop.note("SIGINT")
+    except IStallionError:  # bad input (a scheduler that cannot be reached): nothing ran
+        raise
+    except Exception as exc:  # a bug in a trial: the sweep stops, what finished is still written
+        bug = exc
+        if not stop.stop:
+            stop.note(internal_error(exc))
     prune_traces(out, records)  # what an interrupted trial left half-written
     s = summarize(mission.name, records, time.perf_counter() - t0, args.jobs, command)
     s.update(seed=args.seed, command=command, cwd=os.getcwd(), min_success=args.min_success,
              scheduler=args.scheduler, **stop.summary(specs, records))
-    return _report(s, args, out, records)
+    code = _report(s, args, out, records)
+    if bug is not None:
+        raise bug  # the command line's one line for an internal error, exit 3
+    return code
 
 
 def _report(s: dict, args, out: str, records: list) -> int:

@@ -276,6 +276,11 @@ def run_sweep(specs: list[TrialSpec], jobs: int, scheduler: str | None = None, p
     return records
 
 
+def internal_error(exc: BaseException) -> str:
+    """What stopped a sweep whose trial hit a bug (sweep.json's `interrupted_by`)."""
+    return f"internal error: {type(exc).__name__}: {exc}"
+
+
 def _run_here(specs: list[TrialSpec], records: list, stop: SweepStop, bar) -> None:
     """One trial after the other in this process; a signal ends the trial under way (its Runner
     stops), and the sweep."""
@@ -288,6 +293,9 @@ def _run_here(specs: list[TrialSpec], records: list, stop: SweepStop, bar) -> No
         except KeyboardInterrupt:
             if not stop.stop:
                 stop.note("SIGINT")
+        except Exception:  # a bug: this trial did not finish, the sweep stops (the caller says why)
+            stop.interrupted_seeds.append(spec.seed)
+            raise
         finally:
             stop.raising = False
         if stop.stop:
@@ -347,6 +355,10 @@ def _run_in_workers(specs: list[TrialSpec], jobs: int, records: list, stop: Swee
             workers[-1].give(todo)
         while any(w.spec for w in workers) and not stop.stop:
             _collect(workers, todo, records, stop, bar, _GRACE_S)
+    except Exception as exc:  # a trial's bug: said before the workers' ends are
+        if not stop.stop and not isinstance(exc, IStallionError):
+            stop.note(internal_error(exc))
+        raise
     finally:
         _stop_workers(workers, records, stop, bar)
 
@@ -399,7 +411,8 @@ def _receive(w: _Worker, records: list, stop: SweepStop, bar) -> BaseException |
     if kind == "done":
         records.append(value)
         bar.update(1)
-    elif kind == "error":
+    elif kind == "error":  # a bug in this trial: it did not finish, the sweep stops
+        stop.interrupted_seeds.append(seed)
         return value
     else:
         if kind == "lost" and not stop.stop:
