@@ -18,15 +18,10 @@ const DEFAULT_GEOMETRY = { ultrasonic_offset_cm: 8, colour_behind_cm: 5, colour_
 
 const CHUNK = 150;                  // path points per polyline: a live run redraws only the last one
 
-/** A path drawn up to a tick: points (x, y) with the tick each was reached, merged when closer
- *  than MIN_STEP_CM, in polylines of CHUNK points. Following a live run, only the last polyline
- *  changes, so the browser repaints a small part of the field rather than the whole path. */
-class PathLine {
-  constructor(layer, cls, H) {
-    this.layer = layer; this.cls = cls; this.H = H;
-    this.ticks = []; this.xy = []; this.text = []; this.fed = 0;
-    this.lines = []; this.shown = [];   // polylines, and the text each shows now
-  }
+/** A path's points (x, y) with the tick each was reached, merged when closer than MIN_STEP_CM,
+ *  as SVG text (field y up, SVG y down: H - y). */
+class PathPoints {
+  constructor(H) { this.H = H; this.ticks = []; this.xy = []; this.text = []; this.fed = 0; }
   extend(poses) {
     for (let i = this.fed; i < poses.length; i++) {
       const p = poses[i];
@@ -35,21 +30,31 @@ class PathLine {
       if (n && Math.hypot(p[0] - this.xy[n - 2], p[1] - this.xy[n - 1]) < MIN_STEP_CM) continue;
       this.ticks.push(i + 1);
       this.xy.push(p[0], p[1]);
-      this.text.push(this._xy(p));
+      this.text.push(this.svgText(p));
     }
     this.fed = poses.length;
   }
-  _xy(p) { return `${p[0].toFixed(1)},${(this.H - p[1]).toFixed(1)}`; }
+  svgText(p) { return `${p[0].toFixed(1)},${(this.H - p[1]).toFixed(1)}`; }
+}
+
+/** A path drawn up to a tick, in polylines of CHUNK points. Following a live run, only the
+ *  last polyline changes, so the browser repaints a small part of the field rather than the
+ *  whole path. Several lines may draw the same points (the true path and its ghost). */
+class PathLine {
+  constructor(layer, cls, points) {
+    this.layer = layer; this.cls = cls; this.points = points;
+    this.lines = []; this.shown = [];   // polylines, and the text each shows now
+  }
   /** Show the path up to `tick`, ending at `last` (the pose at that tick, or null). */
   render(tick, last) {
-    const n = lastAtOrBefore(this.ticks, tick) + 1;
-    const tail = last ? this._xy(last) : null;
+    const pts = this.points, n = lastAtOrBefore(pts.ticks, tick) + 1;
+    const tail = last ? pts.svgText(last) : null;
     const count = Math.max(1, Math.ceil((n + (tail ? 1 : 0)) / CHUNK));
     for (let k = 0; k < Math.max(count, this.lines.length); k++) {
       // chunk k: points [k*CHUNK, (k+1)*CHUNK], sharing its first point with chunk k-1's last
       let text = "";
       if (k < count) {
-        const head = this.text.slice(k * CHUNK, Math.min(n, (k + 1) * CHUNK + 1));
+        const head = pts.text.slice(k * CHUNK, Math.min(n, (k + 1) * CHUNK + 1));
         if (tail && (k + 1) * CHUNK >= n) head.push(tail);
         text = head.join(" ");
       }
@@ -119,13 +124,15 @@ export class FieldView {
       this._drawFloor();
       if (this.paths) for (const path of Object.values(this.paths)) path.remove();
       const layer = (name) => this.layers.paths.querySelector(`[data-path=${name}]`);
-      this.paths = { ghost: new PathLine(layer("ghost"), "path-ghost", this.H),
-                     true: new PathLine(layer("true"), "path-true", this.H),
-                     est: new PathLine(layer("est"), "path-est", this.H) };
+      this.points = { true: new PathPoints(this.H), est: new PathPoints(this.H) };
+      this.paths = { ghost: new PathLine(layer("ghost"), "path-ghost", this.points.true),
+                     true: new PathLine(layer("true"), "path-true", this.points.true),
+                     est: new PathLine(layer("est"), "path-est", this.points.est) };
       for (const layer of [this.layers.shots, this.layers.marks]) layer.replaceChildren();
       this.drawn.events = 0;
     }
-    for (const [name, poses] of [["ghost", t.tru], ["true", t.tru], ["est", t.est]]) this.paths[name].extend(poses);
+    this.points.true.extend(t.tru);
+    this.points.est.extend(t.est);
     this._drawMarks();
     // the whole run's true path, faint: where the robot is going
     this.paths.ghost.render(t.ticks, null);
