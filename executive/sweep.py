@@ -326,17 +326,35 @@ def _run_on_dask(specs: list[TrialSpec], scheduler: str, records: list, stop: Sw
             if not done:
                 time.sleep(_POLL_S)
     finally:
-        if pending:  # the cluster drops them; a trial a worker runs ends there, unread
-            try:
-                running = {k for keys in client.processing().values() for k in keys}
-            except Exception:
-                running = set()
-            stop.interrupted_seeds += [spec.seed for fut, spec in pending.items() if fut.key in running]
-            try:
-                client.cancel(list(pending))
-            except Exception:  # a cluster gone: nothing is left to cancel
-                pass
+        if pending:
+            _leave_the_cluster(client, pending, records, stop, bar)
         client.close()
+
+
+def _leave_the_cluster(client, pending: dict, records: list, stop: SweepStop, bar) -> None:
+    """An interrupted sweep's trials on a cluster: those a worker finished are kept (their
+    result may not have reached this process yet), the others are cancelled; a trial a worker
+    runs ends there, unread."""
+    def finished_and_running(dask_scheduler):  # runs on the scheduler (sent by value)
+        tasks = dask_scheduler.tasks.items()
+        return [k for k, ts in tasks if ts.state == "memory"], [k for k, ts in tasks if ts.state == "processing"]
+
+    try:
+        finished, running = (set(keys) for keys in client.run_on_scheduler(finished_and_running))
+    except Exception:  # a cluster gone: nothing is left to read or cancel
+        finished, running = set(), set()
+    for fut in [f for f in pending if f.key in finished]:
+        try:
+            records.append(fut.result(timeout=2))
+        except Exception:  # not fetched in time: counted as stopped part-way
+            continue
+        pending.pop(fut)
+        bar.update(1)
+    stop.interrupted_seeds += [spec.seed for fut, spec in pending.items() if fut.key in running | finished]
+    try:
+        client.cancel(list(pending))
+    except Exception:
+        pass
 
 
 def _run_in_workers(specs: list[TrialSpec], jobs: int, records: list, stop: SweepStop, bar) -> None:

@@ -75,6 +75,7 @@ def interrupt(proc, signals, to_group: bool, gap_s: float = 0.3):
 def check_interrupted(proc, out, err, code, took, sig_name):
     err.seek(0)
     stderr = err.read()
+    err.close()
     assert code == 1, stderr
     assert took < STOP_WITHIN_S, f"stopped {took:.1f} s after the signal"
     assert "Traceback" not in stderr and "Error" not in stderr, stderr
@@ -175,3 +176,33 @@ def test_a_sweep_that_ran_to_its_end_says_so(tmp_path):
     s = json.loads((out / "sweep.json").read_text(encoding="utf-8"))
     assert s["interrupted"] is False and s["interrupted_by"] is None and s["trials_planned"] == 2
     assert s["interrupted_seeds"] == [] and s["not_run_seeds"] == [] and s["trials"] == 2
+
+
+def test_an_interrupt_keeps_what_the_cluster_finished_before_this_process_heard(tmp_path, monkeypatch):
+    # a worker's result reaches the sweep later than the worker finishes it (CI saw a Ctrl-C
+    # land in between): the trials the scheduler holds as finished are still recorded
+    distributed = pytest.importorskip("dask.distributed", reason="dask is an optional extra")
+    from executive.sweep import SweepStop, TrialSpec, run_sweep
+
+    specs = [TrialSpec(MISSION, ROBOT, seed, {}) for seed in (1, 2, 3)]
+    monkeypatch.setattr(distributed.Future, "done", lambda self: False)  # no result ever heard
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster:
+        with distributed.Client(cluster.scheduler_address) as watcher:
+            def finished(dask_scheduler):
+                return sum(ts.state == "memory" for ts in dask_scheduler.tasks.values())
+
+            records: list = []
+            with SweepStop() as stop:
+                import threading
+
+                def interrupt_after_two():
+                    deadline = time.monotonic() + 60
+                    while time.monotonic() < deadline and watcher.run_on_scheduler(finished) < 2:
+                        time.sleep(0.05)
+                    stop.note("SIGINT")
+
+                threading.Thread(target=interrupt_after_two, daemon=True).start()
+                run_sweep(specs, 1, cluster.scheduler_address, progress=False, records=records, stop=stop)
+    assert len(records) >= 2 and all(r["status"] for r in records)
+    assert not {r["seed"] for r in records} & set(stop.interrupted_seeds)
