@@ -9,6 +9,7 @@ import signal
 import sys
 from importlib import metadata
 
+from .cli_coverage import coverage_parser
 from .cli_files import cmd_plugins, cmd_show, cmd_validate, validate_options
 from .cli_run import _run_options, cmd_run, cmd_sim
 from .cli_sweep import _sweep_parser
@@ -21,7 +22,7 @@ def _print_errors(exc: IStallionError) -> None:
         print(line, file=sys.stderr)
 
 
-BUILTIN_COMMANDS = ("validate", "show", "plugins", "sim", "sweep", "run")
+BUILTIN_COMMANDS = ("validate", "show", "plugins", "sim", "sweep", "run", "coverage")
 
 
 def build_parser(registry) -> argparse.ArgumentParser:
@@ -60,6 +61,7 @@ def build_parser(registry) -> argparse.ArgumentParser:
     r.add_argument("--allow-unsigned-fire", action="store_true",
                    help="allow the fire command on a link without signing")
     r.set_defaults(func=cmd_run)
+    coverage_parser(sub)
     # plugin commands are listed in the help; main() hands them their own argv
     for name, run in sorted(plugin_commands(registry).items()):
         sub.add_parser(name, help=getattr(run, "help", f"{name} (plugin command)"), add_help=False)

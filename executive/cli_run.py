@@ -17,6 +17,7 @@ import time
 
 from .cli_files import (DEFAULT_ROBOT, check_combination, default_robot, load_run_files, simulator_class,
                         world_label)
+from .coverage import summarize as coverage_summary
 from .errors import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK, IStallionError, OutputError, SourceErrors
 from .geometry import pose_error
 from .ports import PortError, did_you_mean
@@ -167,6 +168,7 @@ def _summary(mission_path, mission, result, seed, config) -> dict:
         s["errors"] = result.errors
     if result.overruns:
         s["overruns"] = result.overruns
+    s["coverage"] = coverage_summary(result.coverage)
     return s
 
 

@@ -18,6 +18,7 @@ from py_trees.common import Status
 
 from .clock import PacedClock, SimClock, WallClock
 from .config import RobotConfig
+from .coverage import CoverageVisitor
 from .driver import OnSimulatedWorld
 from .roles import SERVICE_ORDER, SimulatedDriver
 from .errors import DriverError, IStallionError, Stopped
@@ -46,6 +47,7 @@ class RunResult:
     started: bool = True  # False: the robot never came up (wrong device, no agent): bad input
     start_known: bool = False  # the world fixed the start pose and the odometer started there
     interrupted: bool = False  # Ctrl-C or SIGTERM ended it (before the robot came up too: not bad input)
+    coverage: list = field(default_factory=list)  # per node: ticks, results (executive/coverage.py)
 
     @property
     def pose_known(self) -> bool:
@@ -175,10 +177,12 @@ class Recorder:
         if est is not None:
             self.history["est"].append([now, est.x_cm, est.y_cm, est.theta_deg])
 
-    def end(self, now: float, status: str, reason: str, ticks: int, stats: dict, errors=()) -> None:
+    def end(self, now: float, status: str, reason: str, ticks: int, stats: dict, errors=(),
+            coverage=()) -> None:
         try:
             self.trace.write({"type": "end", "t": now, "status": status, "reason": reason,
-                              "ticks": ticks, "stats": stats, "errors": list(errors)})
+                              "ticks": ticks, "stats": stats, "errors": list(errors),
+                              "coverage": list(coverage)})
         finally:
             self.trace.close()
 
@@ -241,6 +245,8 @@ class Runner:
         # a robot that cannot be made (a taken port, a bad setting) leaves an earlier trace alone
         self.recorder.trace = Trace.open(self.trace_path)
         self.tree = py_trees.trees.BehaviourTree(self.root)
+        self.coverage = CoverageVisitor(self.root, self.clock.now)
+        self.tree.visitors.append(self.coverage)
         self.services = service_schedule(self.robot, self.config)
         self.status, self.reason, self.errors = Status.INVALID, "", []
         self.cycle = self.ticks = 0
@@ -361,7 +367,8 @@ class Runner:
         for m in robot.modules.values():
             step(f"{_module(m)} finish()", lambda m=m: m.finish(self.status.name, self.reason))
         step("the trace's end line",
-             lambda: self.recorder.end(now, self.status.name, self.reason, self.ticks, self.stats, self.errors))
+             lambda: self.recorder.end(now, self.status.name, self.reason, self.ticks, self.stats, self.errors,
+                                       self.coverage.report()))
 
     def _close(self) -> None:
         self._cleanup("the tree's shutdown()", self.tree.shutdown)
@@ -430,7 +437,8 @@ class Runner:
                          pose_true=truth.as_dict() if truth else None, stats=self.stats,
                          localization=self.robot.localization, history=history, errors=self.errors,
                          overruns=self.clock.overruns,
-                         started=self.started, start_known=self.start_known, interrupted=self.interrupted)
+                         started=self.started, start_known=self.start_known, interrupted=self.interrupted,
+                         coverage=self.coverage.report())
 
 
 def _reason(root, status) -> str:

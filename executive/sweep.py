@@ -23,6 +23,7 @@ import sys
 import time
 from dataclasses import dataclass
 
+from .coverage import merge as merge_coverage, summarize as coverage_summary
 from .errors import IStallionError
 
 
@@ -70,7 +71,7 @@ def run_trial(spec: TrialSpec) -> dict:
            "shots": result.stats.get("shots", 0), "hits": result.stats.get("hits", 0),
            "collisions": result.stats.get("collisions", 0), "world": result.stats.get("world"),
            # the field as plain data, for the end-pose picture
-           "layout": simulator.layout() if simulator is not None else {}}
+           "layout": simulator.layout() if simulator is not None else {}, "coverage": result.coverage}
     err = pose_error(result.pose_true, result.pose_est)
     if err:
         rec["pos_error_cm"], rec["head_error_deg"] = err
@@ -134,7 +135,8 @@ def percentiles(values: list[float]) -> dict:
 
 
 def summarize(mission_name: str, records: list[dict], wall_s: float, jobs: int, command: str) -> dict:
-    records = sorted(records, key=lambda r: r["seed"])
+    covered = [r["coverage"] for r in records if r.get("coverage")]  # summed below, not kept per trial
+    records = sorted(({k: v for k, v in r.items() if k != "coverage"} for r in records), key=lambda r: r["seed"])
     ok = [r for r in records if r["success"]]
     out = {"mission": mission_name, "trials": len(records), "successes": len(ok),
            "success_rate": round(len(ok) / len(records), 4) if records else 0.0,
@@ -151,6 +153,7 @@ def summarize(mission_name: str, records: list[dict], wall_s: float, jobs: int, 
             out["failures"].append({"seed": r["seed"], "reason": r["reason"],
                                     "reproduce": f"{command} --seed {int(r['seed'])}"})
     out["failure_reasons"] = dict(sorted(reasons.items(), key=lambda kv: -kv[1]))
+    out["coverage"] = coverage_summary(merge_coverage(covered), len(covered))
     return out
 
 
@@ -530,6 +533,10 @@ def print_table(s: dict) -> None:
             print(f"  {names[key]:<36}{p['p50']:>9.3f}{p['p95']:>9.3f}{p['max']:>9.3f}")
     for reason, n in s["failure_reasons"].items():
         print(f"  failed ×{n}: {reason}")
+    cov = s.get("coverage")
+    if cov and cov["total"]:
+        never = f"; never ticked: {', '.join(cov['never_ticked'])}" if cov["never_ticked"] else ""
+        print(f"  nodes ticked: {cov['ticked']} of {cov['total']} (istallion coverage DIR){never}")
 
 
 def plot_sweep(s: dict, path: str) -> None:

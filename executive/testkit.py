@@ -5,8 +5,15 @@
         assert result.status == "SUCCESS"
         assert abs(result.travel_cm() - 30) < 1.0
 
+    def test_mission_reaches_the_fire_node(run_mission):
+        result = run_mission("missions/competition.yaml", seed=3)
+        result.coverage.assert_succeeded("fire")
+        result.coverage.assert_never_ticked("recover")
+
 Each test starts with a clean blackboard. The robot is the `robot_config`
 fixture (override it in a conftest.py to test against another driver).
+`pytest --istallion-coverage` prints, at the end of the session, each mission's
+node coverage over every run the tests made with these fixtures.
 """
 from __future__ import annotations
 
@@ -18,6 +25,7 @@ import pytest
 from py_trees.blackboard import Blackboard
 
 from .config import RobotConfig, load_robot_config, robot_config_from_dict
+from .coverage import CoverageReport, merge, summarize, table
 from .geometry import Pose
 from .mission import load_mission
 from .registry import default_registry
@@ -45,6 +53,7 @@ class BehaviourResult:
     events: list
     run: RunResult
     robot: Any
+    coverage: CoverageReport
 
     def travel_cm(self) -> float:
         """How far the robot really moved from where it started."""
@@ -93,10 +102,19 @@ class BehaviourHarness:
             start_true=Pose(*start["true"]) if start else None,
             pose_true=Pose(**result.pose_true) if result.pose_true else None,
             pose_est=Pose(**result.pose_est) if result.pose_est else None,
-            stats=result.stats, events=events, run=result, robot=root)
+            stats=result.stats, events=events, run=result, robot=root,
+            coverage=_covered(mission.name, result))
 
     def _has_seed(self) -> bool:
         return any(p.name == "seed" for p in self.config.modules["driver"].cls.SETTINGS)
+
+
+_SESSION_COVERAGE: dict[str, list] = {}  # mission name: every run's per-node counts (--istallion-coverage)
+
+
+def _covered(mission_name: str, result: RunResult) -> CoverageReport:
+    _SESSION_COVERAGE.setdefault(mission_name, []).append(result.coverage)
+    return CoverageReport(result.coverage)
 
 
 def _read_lines(path):
@@ -140,3 +158,49 @@ def clean_blackboard():
 def run_behaviour(tmp_path, robot_config, istallion_registry, clean_blackboard) -> BehaviourHarness:
     """Build a behaviour from its YAML form and tick it against the robot."""
     return BehaviourHarness(tmp_path, robot_config, istallion_registry)
+
+
+@pytest.fixture
+def run_mission(tmp_path, istallion_registry, clean_blackboard):
+    """Run a whole mission file in the simulator: `run_mission(path, robot=None, seed=1,
+    field=None, overrides={role: {setting: value}}, blackboard={key: value})` returns the RunResult with
+    `coverage` as a CoverageReport. The robot is the default simulated one unless named."""
+    def run(path: str, *, robot: str | None = None, seed: int = 1, field: str | None = None,
+            overrides: dict | None = None, blackboard: dict | None = None):
+        from .cli_files import default_robot
+
+        mission = load_mission(path, istallion_registry)
+        config = load_robot_config(robot or default_robot(), istallion_registry)
+        overrides = {role: dict(v) for role, v in (overrides or {}).items()}
+        overrides.setdefault("driver", {}).setdefault("seed", seed)
+        if field is not None:
+            overrides["driver"]["field"] = field
+        Blackboard.clear()
+        runner = Runner(mission, config, trace_path=str(tmp_path / f"{mission.name}-{seed}.trace.jsonl"),
+                        overrides=overrides, initial=blackboard, seed=seed)
+        result = runner.run()
+        result.coverage = _covered(mission.name, result)
+        return result
+
+    return run
+
+
+def pytest_addoption(parser):
+    parser.getgroup("istallion").addoption(
+        "--istallion-coverage", action="store_true",
+        help="print each mission's node coverage over the runs the tests made (run_behaviour, run_mission)")
+
+
+def pytest_terminal_summary(terminalreporter, exitstatus, config):
+    if not config.getoption("--istallion-coverage", default=False):
+        return
+    terminalreporter.section("istallion node coverage")
+    for name, runs in sorted(_SESSION_COVERAGE.items()):
+        try:
+            cov = summarize(merge(runs), len(runs))
+        except Exception as exc:  # one name for two trees: say so, show the rest
+            terminalreporter.write_line(f"{name}: {exc}")
+            continue
+        terminalreporter.write_line(f"mission {name}:")
+        for line in table(cov):
+            terminalreporter.write_line("  " + line)

@@ -21,7 +21,7 @@ from typing import Any
 
 from .errors import OutputError
 
-VERSION = 2  # 2: `feedback` in tick lines, each node's type and params, `errors` in the end line
+VERSION = 3  # 2: `feedback` in tick lines, each node's type and params, `errors` in the end line; 3: `coverage` in the end line
 _MISSING = object()
 
 

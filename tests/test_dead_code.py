@@ -8,7 +8,8 @@ import subprocess
 import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-CALLED_BY_NAME = ["initialise", "terminate", "clean_blackboard", "run_behaviour", "output_key"]
+CALLED_BY_NAME = ["initialise", "terminate", "clean_blackboard", "run_behaviour", "run_mission", "output_key",
+                  "pytest_addoption", "pytest_terminal_summary"]
 KINDS = ("unused function", "unused method", "unused class", "unused import", "unreachable code")
 
 

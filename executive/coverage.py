@@ -1,0 +1,145 @@
+"""Node coverage: per node of a tree, how many ticks it got and what it returned, with the
+first and last time it was ticked (BT.CPP's TreeObserver idea, as a py_trees visitor).
+
+A run counts it live (`CoverageVisitor`, on the tree's visitors); the trace's end line and
+summary.json carry the counts, in the order of the start line's nodes; sweeps and
+`istallion coverage` add runs of one mission together (`merge`). The arithmetic is pure."""
+from __future__ import annotations
+
+from typing import Callable, Iterable
+
+import py_trees
+from py_trees.common import Status
+
+from .errors import IStallionError
+
+# one node's counts: [ticks, successes, failures, running, first_t, last_t]
+_TICKS, _SUCCESS, _FAILURE, _RUNNING, _FIRST, _LAST = range(6)
+_STATUS_COLUMN = {Status.SUCCESS: _SUCCESS, Status.FAILURE: _FAILURE, Status.RUNNING: _RUNNING}
+FIELDS = ("ticks", "success", "failure", "running", "first_t", "last_t")
+
+
+class CoverageVisitor(py_trees.visitors.VisitorBase):
+    """Counts every node the tick traverses, with the status it returned (times from `now`,
+    the executive clock)."""
+
+    def __init__(self, root, now: Callable[[], float]):
+        super().__init__(full=False)
+        self.nodes = list(root.iterate())  # the trace's start-line order
+        self._row = {id(node): k for k, node in enumerate(self.nodes)}
+        self.counts: list[list] = [[0, 0, 0, 0, None, None] for _ in self.nodes]
+        self._now = now
+
+    def run(self, behaviour) -> None:
+        row = self.counts[self._row[id(behaviour)]]
+        t = self._now()
+        row[_TICKS] += 1
+        column = _STATUS_COLUMN.get(behaviour.status)
+        if column is not None:
+            row[column] += 1
+        if row[_FIRST] is None:
+            row[_FIRST] = t
+        row[_LAST] = t
+
+    def report(self) -> list[dict]:
+        """Per node, in the start line's order: name and the counts."""
+        return [{"name": node.name, **dict(zip(FIELDS, row[:_FIRST])), "first_t": _rounded(row[_FIRST]),
+                 "last_t": _rounded(row[_LAST])} for node, row in zip(self.nodes, self.counts)]
+
+
+def _rounded(t):
+    return None if t is None else round(t, 6)
+
+
+def summarize(nodes: list[dict], runs: int = 1) -> dict:
+    """What summary.json and sweep.json say: the per-node counts, how many nodes were ticked
+    at least once, and the ones never ticked."""
+    never = [n["name"] for n in nodes if not n["ticks"]]
+    total = len(nodes)
+    return {"runs": runs, "nodes": nodes, "ticked": total - len(never), "total": total,
+            "fraction": round((total - len(never)) / total, 4) if total else 1.0, "never_ticked": never}
+
+
+def merge(reports: Iterable[list[dict]]) -> list[dict]:
+    """Add runs of one tree: counts summed, first/last the earliest and latest. Runs of
+    different trees (other node names) refuse to merge."""
+    merged: list[dict] | None = None
+    for k, nodes in enumerate(reports):
+        if merged is None:
+            merged = [dict(n) for n in nodes]
+            continue
+        if [n["name"] for n in nodes] != [n["name"] for n in merged]:
+            raise IStallionError(f"coverage: run {k + 1} is of another tree than the first "
+                                 "(its nodes differ); give runs of one mission")
+        for into, n in zip(merged, nodes):
+            for key in ("ticks", "success", "failure", "running"):
+                into[key] += n[key]
+            into["first_t"] = _least(into["first_t"], n["first_t"])
+            into["last_t"] = _most(into["last_t"], n["last_t"])
+    return merged or []
+
+
+def _least(a, b):
+    return b if a is None else a if b is None else min(a, b)
+
+
+def _most(a, b):
+    return b if a is None else a if b is None else max(a, b)
+
+
+def table(cov: dict) -> list[str]:
+    """The terminal table of a coverage summary."""
+    width = max([len(n["name"]) for n in cov["nodes"]] + [4])
+    lines = [f"{'node':<{width}}  {'ticks':>7} {'success':>7} {'failure':>7} {'running':>7}  first_s   last_s"]
+    for n in cov["nodes"]:
+        first = "-" if n["first_t"] is None else f"{n['first_t']:.2f}"
+        last = "-" if n["last_t"] is None else f"{n['last_t']:.2f}"
+        lines.append(f"{n['name']:<{width}}  {n['ticks']:>7} {n['success']:>7} {n['failure']:>7} "
+                     f"{n['running']:>7}  {first:>7}  {last:>7}")
+    lines.append(f"{cov['ticked']} of {cov['total']} nodes ticked ({100 * cov['fraction']:.0f} %) "
+                 f"over {cov['runs']} run(s)")
+    if cov["never_ticked"]:
+        lines.append("never ticked: " + ", ".join(cov["never_ticked"]))
+    return lines
+
+
+class CoverageReport:
+    """A run's (or several runs') coverage, for tests: `report.assert_succeeded("localize")`,
+    `report.assert_never_ticked("recover")`. A name that several nodes have counts them all."""
+
+    def __init__(self, nodes: list[dict], runs: int = 1):
+        self.nodes, self.runs = nodes, runs
+
+    @property
+    def never_ticked(self) -> list[str]:
+        return summarize(self.nodes)["never_ticked"]
+
+    def of(self, name: str) -> dict:
+        """The counts of the nodes called `name`, summed."""
+        found = [n for n in self.nodes if n["name"] == name]
+        if not found:
+            from .ports import did_you_mean
+
+            names = [n["name"] for n in self.nodes]
+            raise AssertionError(f"no node '{name}' in the tree{did_you_mean(name, names)}")
+        return merge([[dict(n)] for n in found])[0]
+
+    def assert_succeeded(self, name: str, at_least: int = 1) -> None:
+        self._at_least(name, "success", at_least, "succeeded")
+
+    def assert_failed(self, name: str, at_least: int = 1) -> None:
+        self._at_least(name, "failure", at_least, "failed")
+
+    def assert_ticked(self, name: str, at_least: int = 1) -> None:
+        self._at_least(name, "ticks", at_least, "was ticked")
+
+    def assert_never_ticked(self, name: str) -> None:
+        ticks = self.of(name)["ticks"]
+        if ticks:
+            raise AssertionError(f"node '{name}' was ticked {ticks} time(s), expected never")
+
+    def _at_least(self, name: str, key: str, at_least: int, verb: str) -> None:
+        n = self.of(name)[key]
+        if n < at_least:
+            raise AssertionError(f"node '{name}' {verb} {n} time(s) over {self.runs} run(s), "
+                                 f"expected at least {at_least}")
