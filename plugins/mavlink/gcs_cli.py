@@ -21,6 +21,7 @@ from executive import SourceErrors, load_instructions
 
 from .gcs_client import GCSError, GroundStation, item_record
 from .keys import DEFAULT_KEY_ENV, SigningKeyError, load_signing_key
+from .params import decode_param_value
 from .urls import url_problem
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
@@ -78,7 +79,7 @@ def watch(gcs: GroundStation, out, silence_s: float = 5.0, until_end: bool = Tru
         for m in gcs.poll():
             last_heard = time.monotonic()
             if m.get_type() == "PARAM_VALUE":
-                params[m.param_id] = m.param_value
+                params[m.param_id] = decode_param_value(m.param_value, m.param_type)
         tel = gcs.telemetry()
         state = tel["state"]
         now = time.monotonic()

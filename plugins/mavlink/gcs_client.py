@@ -17,13 +17,12 @@ import time
 
 from executive import TILE_CM
 
-from . import frames
+from . import frames, modes
 from .bridge import instruction_params
 from .commands import ARM_FORCE_MAGIC
 from .mission import ItemRejected, decode_item, encode_item, fire, waypoint
-from .params import float32
-from .telemetry import MISSION_STATES
-from .wire import mavlink, mavutil
+from .params import decode_param_value, float32
+from .wire import DIALECT, mavlink, mavutil
 
 RESULT_NAMES = {k: v.name for k, v in mavlink.enums["MAV_RESULT"].items()}
 MISSION_RESULT_NAMES = {k: v.name for k, v in mavlink.enums["MAV_MISSION_RESULT"].items()}
@@ -93,7 +92,7 @@ class GroundStation:
         self._heartbeat_period = 1.0 / heartbeat_hz
         self._next_heartbeat = float("-inf")
         self.conn = mavutil.mavlink_connection(url, source_system=source_system,
-                                               source_component=source_component, dialect="common")
+                                               source_component=source_component, dialect=DIALECT)
         if signing_key is not None:
             self.conn.setup_signing(bytes(signing_key), sign_outgoing=True)
         self.last = {}                     # message type -> latest message from the vehicle
@@ -184,7 +183,7 @@ class GroundStation:
         name = name.upper()
         tick = self._retrying(lambda: self.conn.mav.param_request_read_send(
             *self.target, name.encode("ascii"), -1))
-        return self.until(lambda m: m.param_value if m.get_type() == "PARAM_VALUE" and m.param_id == name
+        return self.until(lambda m: _value(m) if m.get_type() == "PARAM_VALUE" and m.param_id == name
                           else None, timeout, tick)
 
     def fetch_params(self, timeout: float = 5.0) -> dict:
@@ -194,7 +193,7 @@ class GroundStation:
 
         def answer(m):
             if m.get_type() == "PARAM_VALUE":
-                got[m.param_index] = (m.param_id, m.param_value)
+                got[m.param_index] = (m.param_id, _value(m))
                 count[0] = m.param_count
                 last_seen[0] = self.clock()
                 if len(got) >= count[0]:
@@ -220,7 +219,7 @@ class GroundStation:
         name = name.upper()
         tick = self._retrying(lambda: self.conn.mav.param_set_send(
             *self.target, name.encode("ascii"), float(value), mavlink.MAV_PARAM_TYPE_REAL32))
-        echoed = self.until(lambda m: m.param_value if m.get_type() == "PARAM_VALUE" and m.param_id == name
+        echoed = self.until(lambda m: _value(m) if m.get_type() == "PARAM_VALUE" and m.param_id == name
                             else None, timeout, tick)
         close = math.isfinite(value) and abs(echoed - value) <= 1e-4 * max(1.0, abs(value))
         if not (echoed == float32(value) or close):
@@ -397,7 +396,7 @@ class GroundStation:
                "mission_current": None, "mission_total": None, "statustexts": list(self.statustexts)}
         hb = self.last.get("HEARTBEAT")
         if hb is not None:
-            out["state"] = MISSION_STATES[hb.custom_mode] if hb.custom_mode < len(MISSION_STATES) else None
+            out["state"] = modes.state_of(hb.custom_mode, hb.system_status)
             out["armed"] = bool(hb.base_mode & mavlink.MAV_MODE_FLAG_SAFETY_ARMED)
         lp, att = self.last.get("LOCAL_POSITION_NED"), self.last.get("ATTITUDE")
         if lp is not None:
@@ -410,3 +409,8 @@ class GroundStation:
         if mc is not None:
             out["mission_current"], out["mission_total"] = mc.seq, mc.total
         return out
+
+
+def _value(msg) -> float:
+    """A PARAM_VALUE's number: an int type may come bytewise (a vehicle with param_types declared)."""
+    return decode_param_value(msg.param_value, msg.param_type)

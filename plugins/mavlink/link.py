@@ -6,6 +6,7 @@ pose to the vehicle, lets it read a bounded number of messages
 
   parameter set    -> the mission's blackboard key (bridge.py has the table)
   mission upload   -> blackboard `mission_items`; next_item runs them
+  fence upload     -> blackboard `no_go` (exclusion zones, field cm): the navigation plans round them
   MISSION_START    -> the robot, held still since the run began, goes
   pause / continue -> robot.pause() / robot.resume()   (hold.py)
   emergency stop   -> robot.emergency_stop(): motors stopped at once, the
@@ -33,9 +34,11 @@ from executive import IStallionError, Link, PortError, Setting
 
 from . import bridge
 from .fire_now import GroundFire, fire_refusal
+from .geo import origin_from
 from .hold import Hold, VehicleClock
 from .keys import DEFAULT_KEY_ENV, SigningKeyError, load_signing_key
 from .link_blackboard import LinkBlackboard
+from .params import PARAM_TYPES
 from .statustext import QUIET_EVENTS, event_severity, event_text
 from .urls import listen_problem, url_problem
 
@@ -65,6 +68,22 @@ class UrlSetting(Setting):
         return url
 
 
+@dataclass(frozen=True)
+class OriginSetting(Setting):
+    """The field's geographic origin: [] (none) or [lat, lon(, bearing_deg(, alt_m))], checked
+    with the config (FILE:LINE:COL)."""
+
+    def coerce(self, value):
+        value = super().coerce(value)
+        if not value:
+            return []
+        try:
+            origin_from(value)
+        except ValueError as exc:
+            raise PortError(f"'{self.name}': {exc}") from None
+        return [float(v) for v in value]
+
+
 class MavlinkLink(Link):
     NAME = "mavlink"
     DESCRIPTION = ("MAVLink 2 vehicle (plugins/mavlink/README.md): map information as parameters, mission items, commands "
@@ -91,6 +110,14 @@ class MavlinkLink(Link):
         Setting("xy_scale", "str", "auto", "", "how a local MISSION_ITEM_INT's x/y are read: mavlink (metres "
                 "x 1e4), mavproxy (x 1e7, MAVProxy's wp load), auto (x 1e7 only when x 1e4 puts the point outside "
                 "the field and x 1e7 inside it, 5 cm from the walls)", choices=tuple(XY_SCALES)),
+        Setting("param_types", "str", "real32", "", "how parameters are typed on the wire: real32 (every "
+                "value a float: MAVProxy, pymavlink, istallion gcs) or declared (int parameters INT32, bytewise, "
+                "as MAVSDK and QGroundControl read a generic autopilot; a set is read in either encoding)",
+                choices=PARAM_TYPES),
+        OriginSetting("origin", "list", [], "", "the field's geographic origin: [latitude, longitude] of the "
+                      "field's (0, 0) and the bearing of its +y axis (degrees clockwise from true north), "
+                      "optionally its altitude (m); with it the vehicle sends GPS_GLOBAL_ORIGIN, HOME_POSITION, "
+                      "GLOBAL_POSITION_INT and takes waypoints in global frames; [] none"),
         Setting("mavlink2_only", "bool", True, "", "refuse parameter sets, mission uploads and commands sent "
                 "in MAVLink 1 frames (they cannot be signed); false: take them on an unsigned link"),
         Setting("allow_unsigned_fire", "bool", False, "", "accept fire commands and fire items on an "
@@ -107,6 +134,7 @@ class MavlinkLink(Link):
         self._reset_state()
         self._handlers = {"param": self._on_param, "mission": self._on_mission,
                           "mission_cleared": self._on_mission_cleared, "set_current": self._on_set_current,
+                          "fence": self._on_fence,
                           "start": self._on_start, "pause": self._on_pause, "continue": self._on_continue,
                           "fire": self._on_fire, "estop": self._on_estop, "disarm": self._on_disarm,
                           "arm": self._on_arm, "link_lost": self._on_link_lost,
@@ -234,7 +262,9 @@ class MavlinkLink(Link):
 
         options = VehicleOptions(telemetry_hz=st["telemetry_hz"], link_timeout_s=st["link_timeout_s"],
                                  max_messages_per_service=st["max_messages_per_cycle"],
-                                 xy_scale=XY_SCALES[st["xy_scale"]], mavlink2_only=st["mavlink2_only"])
+                                 xy_scale=XY_SCALES[st["xy_scale"]], mavlink2_only=st["mavlink2_only"],
+                                 param_types=st["param_types"],
+                                 origin=origin_from(st["origin"]) if st["origin"] else None)
         try:
             vehicle = Vehicle(st["url"], system_id=st["system_id"], component_id=st["component_id"],
                               params=bb.specs, signing_key=self._key, options=options)
@@ -326,6 +356,13 @@ class MavlinkLink(Link):
         self.robot.event("link_mission", count=0, items=[])
         self._say("mission cleared")
 
+    def _on_fence(self, ev) -> None:
+        zones = ev["zones"]
+        self._bb.set_no_go(zones)
+        self.robot.event("link_fence", count=len(zones), zones=zones)
+        self._say(f"fence received: {len(zones)} no-go zone{'' if len(zones) == 1 else 's'}" if zones
+                  else "fence cleared")
+
     def _on_set_current(self, ev) -> None:
         self._pending_seq = ev["seq"]
         self.robot.event("link_current", seq=ev["seq"])
@@ -366,7 +403,7 @@ class MavlinkLink(Link):
         self.robot.stop("stopped by the ground station")
 
     def _on_arm(self, ev) -> None:
-        self.vehicle.statustext("info", "arm: nothing to arm; MISSION_START runs the mission")
+        self.vehicle.statustext("info", "arm: nothing to arm (shown armed); MISSION_START or mode MISSION runs the mission")
 
     def _on_link_lost(self, ev) -> None:
         policy = bridge.LINK_LOSS_POLICIES[int(self.vehicle.param(bridge.LINK_LOSS_ID))]

@@ -17,6 +17,7 @@ from . import bridge
 from .params import ParamError
 
 BALLS_KEY = "balls"
+NO_GO_KEY = "no_go"          # the shared contract: zones the robot keeps out of (field cm; fence.py)
 
 
 class LinkBlackboard:
@@ -29,7 +30,7 @@ class LinkBlackboard:
         self._bindings = {b.key: b for b in bindings}                 # blackboard key -> binding
         self._by_param = {pid: b for b in bindings for pid in b.ids}  # parameter id -> binding
         self._synced = {b.key: _copy(values[b.key]) for b in bindings}
-        for key in (*self._bindings, bridge.ITEMS_KEY, BALLS_KEY):
+        for key in (*self._bindings, bridge.ITEMS_KEY, BALLS_KEY, NO_GO_KEY):
             self._client.register_key(key=key, access=Access.WRITE)
 
     def _get(self, key: str):
@@ -51,6 +52,10 @@ class LinkBlackboard:
 
     def set_items(self, items: list) -> None:
         self._client.set(bridge.ITEMS_KEY, items)
+
+    def set_no_go(self, zones: list) -> None:
+        """A fence upload's zones replace the blackboard's no-go zones (the navigation plans round them)."""
+        self._client.set(NO_GO_KEY, zones)
 
     def balls(self):
         """The blackboard's ball count, or None when it holds none."""

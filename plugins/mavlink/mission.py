@@ -11,6 +11,11 @@ On the wire (MAVLink mission microservice):
             MAVProxy's 1e7 (see frames.decode_local_xy); MISSION_ITEM x/y in
             metres.  z and params 1-4 are ignored (a ground rover), but every
             field must be finite (check_finite).
+            Or in a global frame (MAV_FRAME_GLOBAL, _RELATIVE_ALT and their _INT
+            forms) when the field has a geographic origin (geo.py): x/y =
+            latitude/longitude (degE7 in MISSION_ITEM_INT, degrees in
+            MISSION_ITEM); the record keeps them ("lat", "lon", "frame") and a
+            download gives them back as they came.
   fire      MAV_CMD_USER_1, param1 = balls (0 means 1); any frame.
             MAV_CMD_DO_SET_SERVO is taken as one ball (servo and PWM ignored).
 Downloads always give fire items back as MAV_CMD_USER_1.
@@ -22,14 +27,21 @@ from dataclasses import dataclass, field
 
 from executive import TILE_CM
 
-from . import frames
+from . import frames, geo
 
 # MAVLink ids (common.xml), spelled out so this module needs no pymavlink
 MAV_CMD_NAV_WAYPOINT = 16
 MAV_CMD_DO_SET_SERVO = 183
 MAV_CMD_USER_1 = 31010
+MAV_FRAME_GLOBAL = 0
 MAV_FRAME_LOCAL_NED = 1
 MAV_FRAME_MISSION = 2
+MAV_FRAME_GLOBAL_RELATIVE_ALT = 3
+MAV_FRAME_GLOBAL_INT = 5
+MAV_FRAME_GLOBAL_RELATIVE_ALT_INT = 6
+GLOBAL_FRAMES = (MAV_FRAME_GLOBAL, MAV_FRAME_GLOBAL_RELATIVE_ALT, MAV_FRAME_GLOBAL_INT,
+                 MAV_FRAME_GLOBAL_RELATIVE_ALT_INT)
+DEG_E7 = 1e7
 MAV_MISSION_ACCEPTED = 0
 MAV_MISSION_UNSUPPORTED_FRAME = 2
 MAV_MISSION_UNSUPPORTED = 3
@@ -80,21 +92,16 @@ def check_finite(command: int, values) -> None:
 
 def decode_item(command: int, frame: int, param1: float, x, y, *, is_int: bool,
                 xy_mode: str = "auto", field_cm: tuple[float, float] | None = None,
-                tile_cm: float = TILE_CM) -> dict:
+                tile_cm: float = TILE_CM, origin: geo.Origin | None = None) -> dict:
     """The record of one received item, or ItemRejected with the MAV_MISSION_RESULT.
 
     is_int: x/y come from MISSION_ITEM_INT (scaled integers) rather than
-    MISSION_ITEM (metres).  field_cm: (width, height); waypoints outside
-    [0, width] x [0, height] are rejected (PARAM5_X = NED north = field y).
+    MISSION_ITEM (metres, or degrees in a global frame).  field_cm: (width,
+    height); waypoints outside [0, width] x [0, height] are rejected (PARAM5_X =
+    NED north = field y).  origin: the field's geographic origin (global frames).
     """
     if command == MAV_CMD_NAV_WAYPOINT:
-        if frame != MAV_FRAME_LOCAL_NED:
-            raise ItemRejected(MAV_MISSION_UNSUPPORTED_FRAME,
-                               f"waypoints must be in MAV_FRAME_LOCAL_NED (1), got frame {frame}")
-        if is_int:
-            x_cm, y_cm = frames.decode_local_xy(int(x), int(y), xy_mode, field_cm)
-        else:
-            x_cm, y_cm = frames.ned_m_to_field(float(x), float(y))
+        x_cm, y_cm, where = waypoint_xy(frame, x, y, is_int, xy_mode, field_cm, origin)
         if field_cm is not None:
             width, height = field_cm
             if not 0.0 <= y_cm <= height:
@@ -103,7 +110,7 @@ def decode_item(command: int, frame: int, param1: float, x, y, *, is_int: bool,
             if not 0.0 <= x_cm <= width:
                 raise ItemRejected(MAV_MISSION_INVALID_PARAM6_Y,
                                    f"waypoint east {x_cm:.1f} cm outside the field (0..{width:.1f})")
-        return waypoint(x_cm, y_cm, tile_cm)
+        return {**waypoint(x_cm, y_cm, tile_cm), **where}
     if command == MAV_CMD_USER_1:
         return fire(_balls(param1))
     if command == MAV_CMD_DO_SET_SERVO:
@@ -111,8 +118,37 @@ def decode_item(command: int, frame: int, param1: float, x, y, *, is_int: bool,
     raise ItemRejected(MAV_MISSION_UNSUPPORTED, f"unsupported mission command {command}")
 
 
+def waypoint_xy(frame, x, y, is_int, xy_mode, field_cm, origin):
+    """(x_cm, y_cm, what a global item keeps) of a waypoint's x/y in its frame."""
+    if frame == MAV_FRAME_LOCAL_NED:
+        if is_int:
+            return (*frames.decode_local_xy(int(x), int(y), xy_mode, field_cm), {})
+        return (*frames.ned_m_to_field(float(x), float(y)), {})
+    if frame in GLOBAL_FRAMES:
+        if origin is None:
+            raise ItemRejected(MAV_MISSION_UNSUPPORTED_FRAME,
+                               f"frame {frame} is global and the field has no geographic origin "
+                               "(the link setting `origin: [lat, lon, bearing]`)")
+        lat, lon = (int(x) / DEG_E7, int(y) / DEG_E7) if is_int else (float(x), float(y))
+        if not (-90.0 <= lat <= 90.0 and -180.0 <= lon <= 180.0):
+            raise ItemRejected(MAV_MISSION_INVALID_PARAM5_X if abs(lat) > 90.0 else MAV_MISSION_INVALID_PARAM6_Y,
+                               f"latitude {lat:g} / longitude {lon:g} out of range")
+        return (*geo.geo_to_field(origin, lat, lon), {"lat": lat, "lon": lon, "frame": int(frame)})
+    raise ItemRejected(MAV_MISSION_UNSUPPORTED_FRAME,
+                       f"waypoints must be in MAV_FRAME_LOCAL_NED (1) or a global frame (0, 3, 5, 6), "
+                       f"got frame {frame}")
+
+
 def encode_item(record: dict, *, as_int: bool) -> dict:
     """MISSION_ITEM(_INT) fields (frame, command, param1..4, x, y, z) of a record."""
+    if record["kind"] == "waypoint" and "lat" in record:
+        frame = record["frame"]
+        if as_int:       # the _INT message carries degE7 whatever the frame's name says
+            x, y = int(round(record["lat"] * DEG_E7)), int(round(record["lon"] * DEG_E7))
+        else:
+            x, y = record["lat"], record["lon"]
+        return dict(frame=frame, command=MAV_CMD_NAV_WAYPOINT,
+                    param1=0.0, param2=0.0, param3=0.0, param4=0.0, x=x, y=y, z=0.0)
     if record["kind"] == "waypoint":
         if as_int:
             x, y = frames.field_to_mission_int(record["x_cm"], record["y_cm"])
@@ -143,6 +179,7 @@ class MissionUpload:
     timeout_s: float = 0.25
     max_retries: int = 5
     use_int: bool = True              # request with MISSION_REQUEST_INT
+    mission_type: int = 0             # MAV_MISSION_TYPE: MISSION (0) or FENCE (1)
     received: dict = field(default_factory=dict)
     retries: int = 0                  # re-requests of the current item
     duplicates: int = 0

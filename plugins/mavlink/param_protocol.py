@@ -3,12 +3,19 @@ service(), reads by index or id, sets checked against the table (a refused
 value is echoed unchanged, with a STATUSTEXT)."""
 from __future__ import annotations
 
-from .params import ParamError, ParamTable
+from .params import PARAM_TYPES, ParamError, ParamTable, decode_param_value, int_bytewise
 from .wire import mavlink
 
 
 class ParamProtocol:
-    def __init__(self, conn, params: ParamTable, burst: int, stats: dict, emit, statustext):
+    """types: "real32" (every value REAL32: MAVProxy, pymavlink) or "declared" (int parameters
+    INT32 in the bytewise encoding MAVSDK and QGroundControl read from a generic autopilot)."""
+
+    def __init__(self, conn, params: ParamTable, burst: int, stats: dict, emit, statustext,
+                 types: str = "real32"):
+        if types not in PARAM_TYPES:
+            raise ValueError(f"param types are {' or '.join(PARAM_TYPES)}, got {types!r}")
+        self._declared = types == "declared"
         self._conn = conn
         self.params = params
         self._burst = burst
@@ -24,8 +31,12 @@ class ParamProtocol:
         return new
 
     def send(self, name: str) -> None:
-        self._conn.mav.param_value_send(name.encode("ascii"), float(self.params.get(name)),
-                                        mavlink.MAV_PARAM_TYPE_REAL32, len(self.params),
+        value = self.params.get(name)
+        if self._declared and self.params.spec(name).kind == "int":
+            wire, kind = int_bytewise(value), mavlink.MAV_PARAM_TYPE_INT32
+        else:
+            wire, kind = float(value), mavlink.MAV_PARAM_TYPE_REAL32
+        self._conn.mav.param_value_send(name.encode("ascii"), wire, kind, len(self.params),
                                         self.params.index(name))
 
     def stream(self) -> None:
@@ -58,7 +69,7 @@ class ParamProtocol:
             self._statustext("warning", f"PARAM_SET {name}: no such parameter")
             return
         try:
-            old, new = self.params.set(name, msg.param_value)
+            old, new = self.params.set(name, decode_param_value(msg.param_value, msg.param_type))
         except ParamError as exc:
             self._stats["param_set_rejected"] += 1
             self._statustext("warning", f"PARAM_SET rejected: {exc}")

@@ -121,6 +121,33 @@ class ParamTable:
         return old, new
 
 
+PARAM_TYPES = ("real32", "declared")    # the link's param_types: how parameters are typed on the wire
+# MAV_PARAM_TYPE: (struct format, signed) of the integer types
+INT_TYPES = {1: ("<B", False), 2: ("<b", True), 3: ("<H", False), 4: ("<h", True),
+             5: ("<I", False), 6: ("<i", True)}
+MIN_NORMAL32 = 2.0 ** -126
+
+
+def int_bytewise(n: int) -> float:
+    """The REAL32 whose bytes are the int32 n (PX4's, MAVSDK's and QGroundControl's encoding
+    of an integer parameter of a non-ArduPilot autopilot)."""
+    return struct.unpack("<f", struct.pack("<i", int(n)))[0]
+
+
+def decode_param_value(value: float, param_type: int) -> float:
+    """A PARAM_SET's value as a number, whichever way an integer type was encoded.
+
+    An integer type's value is bytewise (the integer's own bytes: MAVSDK, QGroundControl)
+    or a C cast (the number as a float: ArduPilot, MAVProxy).  Every whole number a cast
+    gives is a normal float or zero; every non-zero bytewise int of |n| < 2**23 is a
+    subnormal (n > 0) or a NaN (n < 0): so a subnormal or NaN is read bytewise."""
+    fmt = INT_TYPES.get(param_type)
+    if fmt is None or value == 0.0 or (math.isfinite(value) and abs(value) >= MIN_NORMAL32):
+        return value
+    raw = struct.pack("<f", value)[:struct.calcsize(fmt[0])]    # little-endian: the low bytes first
+    return float(int.from_bytes(raw, "little", signed=fmt[1]))
+
+
 def map_params(field_tiles: tuple[int, int] = (8, 8), balls: int = 3) -> list[ParamSpec]:
     """The standard map-information parameters (plugins/mavlink/README.md); missions may add more."""
     fx, fy = field_tiles

@@ -1,5 +1,5 @@
-"""What the vehicle reports on its own: HEARTBEAT and SYS_STATUS at
-heartbeat_hz (MISSION_CURRENT with them while the mission runs) on the
+"""What the vehicle reports on its own: HEARTBEAT, SYS_STATUS, CURRENT_MODE,
+AVAILABLE_MODES_MONITOR and MISSION_CURRENT at heartbeat_hz on the
 vehicle's clock, LOCAL_POSITION_NED and ATTITUDE at telemetry_hz on the
 pose's own time (the executive clock, simulated in a simulation) when the
 executive gives it, so a fast simulation reports every sample it would at
@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 
-from . import frames
+from . import frames, geo, modes
 from .wire import mavlink
 
 # Mission state as the executive reports it; its index is HEARTBEAT.custom_mode.
@@ -37,6 +37,7 @@ class Telemetry:
         self._options = options
         self._stats = stats
         self.state = "idle"
+        self.armed = False                 # an arm command before the start (nothing to arm: reported)
         self.pose = None
         self.pose_t = None                 # when the pose was taken (executive clock), if known
         self.t0 = None                     # the vehicle's first service(): boot time
@@ -61,8 +62,12 @@ class Telemetry:
             self.next_heartbeat = next_deadline(self.next_heartbeat, now, 1.0 / options.heartbeat_hz)
             self.send_heartbeat()
             self.send_sys_status()
-            if self.state in ACTIVE_STATES:
-                send_mission_current()
+            self.send_current_mode()
+            self._conn.mav.available_modes_monitor_send(0)    # the list of modes never changes
+            send_mission_current()
+            if options.origin is not None:
+                self.send_origin()
+                self.send_home()
         if self.pose is None:
             return
         taken = now if self.pose_t is None else self.pose_t     # the pose's own time when known
@@ -76,13 +81,29 @@ class Telemetry:
             self._send_pose()
 
     def send_heartbeat(self) -> None:
+        """base_mode: custom mode enabled, armed while the mission runs or is paused (or after an
+        arm command before the start), auto while it runs; custom_mode: the state's mode (modes.py)."""
         base = mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
-        if self.state in ACTIVE_STATES:
+        if self.state in ACTIVE_STATES or (self.state == "idle" and self.armed):
             base |= mavlink.MAV_MODE_FLAG_SAFETY_ARMED
         if self.state == "running":
             base |= mavlink.MAV_MODE_FLAG_AUTO_ENABLED
         self._conn.mav.heartbeat_send(mavlink.MAV_TYPE_GROUND_ROVER, mavlink.MAV_AUTOPILOT_GENERIC, base,
-                                      MISSION_STATES.index(self.state), SYSTEM_STATUS[self.state])
+                                      modes.mode_of_state(self.state).custom_mode, SYSTEM_STATUS[self.state])
+
+    def send_current_mode(self) -> None:
+        mode = modes.mode_of_state(self.state)
+        self._conn.mav.current_mode_send(mode.standard_mode, mode.custom_mode, 0)
+
+    def send_available_modes(self, index: int) -> bool:
+        """AVAILABLE_MODES for mode `index` (1-based), or every mode for 0; False: no such mode."""
+        if not 0 <= index <= len(modes.MODES):
+            return False
+        for i, mode in enumerate(modes.MODES, start=1):
+            if index in (0, i):
+                self._conn.mav.available_modes_send(len(modes.MODES), i, mode.standard_mode, mode.custom_mode,
+                                                    mode.properties, mode.name.encode("ascii"))
+        return True
 
     def send_sys_status(self) -> None:
         errors = min(0xFFFF, self._stats["bad_data"] + self._stats["signing_rejected"])
@@ -104,5 +125,33 @@ class Telemetry:
             since_boot = (self.now or 0.0) - (self.t0 or 0.0)
         t = round(since_boot * 1000.0) & 0xFFFFFFFF           # ms
         self._conn.mav.local_position_ned_send(t, north, east, 0.0, v_north, v_east, 0.0)
+        if self._options.origin is not None:
+            self._send_global_position(t)
         self._conn.mav.attitude_send(t, 0.0, 0.0, frames.heading_to_yaw(theta), 0.0, 0.0,
                                      math.radians(yaw_rate))
+
+    # ---- with a geographic origin (geo.py) ------------------------------------------
+
+    def send_origin(self) -> None:
+        o = self._options.origin
+        self._conn.mav.gps_global_origin_send(round(o.lat_deg * 1e7), round(o.lon_deg * 1e7),
+                                              round(o.alt_m * 1000.0), self._usec())
+
+    def send_home(self) -> None:
+        """Home is the field's origin, (0, 0) of the field frame (the local frame's origin too)."""
+        o = self._options.origin
+        self._conn.mav.home_position_send(round(o.lat_deg * 1e7), round(o.lon_deg * 1e7), round(o.alt_m * 1000.0),
+                                          0.0, 0.0, 0.0, [1.0, 0.0, 0.0, 0.0], 0.0, 0.0, 0.0, self._usec())
+
+    def _send_global_position(self, t_ms: int) -> None:
+        """GLOBAL_POSITION_INT: latitude / longitude of the pose, true NED velocity (cm/s), true heading."""
+        o = self._options.origin
+        x_cm, y_cm, theta, vx, vy, _ = self.pose
+        lat, lon = geo.field_to_geo(o, x_cm, y_cm)
+        v_north, v_east = geo.field_velocity_to_ned(o, vx, vy)
+        hdg = round(geo.true_heading(o, theta) * 100.0) % 36000
+        self._conn.mav.global_position_int_send(t_ms, round(lat * 1e7), round(lon * 1e7), round(o.alt_m * 1000.0),
+                                                0, round(v_north * 100.0), round(v_east * 100.0), 0, hdg)
+
+    def _usec(self) -> int:
+        return max(0, round(((self.now or 0.0) - (self.t0 or 0.0)) * 1e6))

@@ -12,7 +12,7 @@ import errno
 import logging
 import socket
 
-from .wire import mavlink, mavutil
+from .wire import DIALECT, mavlink, mavutil
 
 log = logging.getLogger("istallion.mavlink")
 
@@ -25,7 +25,7 @@ class Transport:
 
     def __init__(self, url: str, system_id: int, component_id: int, stats: dict):
         self.conn = mavutil.mavlink_connection(url, source_system=system_id,
-                                               source_component=component_id, dialect="common")
+                                               source_component=component_id, dialect=DIALECT)
         # UDP: one datagram holds whole frames, never part of one (see read)
         self._datagrams = isinstance(self.conn, mavutil.mavudp)
         self._stats = stats

@@ -14,6 +14,7 @@ plugins/mavlink/README.md for the message mapping and MAVProxy notes.
 """
 from __future__ import annotations
 
+import copy
 import logging
 from dataclasses import dataclass
 
@@ -35,7 +36,7 @@ log = logging.getLogger("istallion.mavlink")
 # messages that change the vehicle: refused in a MAVLink 1 frame (it cannot be signed) unless
 # mavlink2_only is off; every other MAVLink 1 message (HEARTBEAT, reads) is handled
 WRITES = frozenset(("PARAM_SET", "MISSION_COUNT", "MISSION_ITEM", "MISSION_ITEM_INT", "MISSION_CLEAR_ALL",
-                    "MISSION_SET_CURRENT", "COMMAND_LONG", "COMMAND_INT"))
+                    "MISSION_SET_CURRENT", "COMMAND_LONG", "COMMAND_INT", "SET_MODE"))
 
 STATS = ("messages_in", "bad_data", "bad_bytes", "unknown_messages", "not_for_us",
          "param_sets", "param_set_rejected", "param_unknown",
@@ -59,6 +60,8 @@ class VehicleOptions:
     tile_cm: float = TILE_CM
     max_messages_per_service: int = 64  # a flood cannot stall one control cycle
     param_burst: int = 16              # PARAM_VALUEs per service() while streaming a list
+    param_types: str = "real32"        # "declared": int parameters as INT32, bytewise (MAVSDK, QGC)
+    origin: object = None              # geo.Origin: the field on the Earth (global frames, GLOBAL_POSITION_INT)
     statustext_max_chunks: int = 4     # longer texts are truncated with "..."
     command_dedupe_s: float = 3.0      # a re-sent COMMAND_LONG (confirmation>0) within this: ACK only
     allow_unsigned_ids: frozenset = frozenset()   # with a key: message ids still taken unsigned
@@ -98,11 +101,11 @@ class Vehicle:
         self._statustext = StatusTextSender(conn, options.statustext_max_chunks)
         self._telemetry = Telemetry(conn, options, self._stats)
         self._param_protocol = ParamProtocol(conn, self.params, options.param_burst, self._stats,
-                                             self._event, self.statustext)
+                                             self._event, self.statustext, options.param_types)
         self._missions = MissionProtocol(conn, options, self.params, self._stats, self._event, self.statustext,
                                          lambda: self.fire_refusal, lambda: self._telemetry.state)
         self._commands = Commands(conn, options, self._stats, self._event, self.statustext, self._missions,
-                                  lambda: self.fire_refusal, self._ask_fire_check)
+                                  self._telemetry, lambda: self.fire_refusal, self._ask_fire_check)
         self._handlers = self._message_table()
 
     def _message_table(self) -> dict:
@@ -123,6 +126,7 @@ class Vehicle:
             "MISSION_ACK": missions.on_ack,
             "COMMAND_LONG": self._commands.on_command,
             "COMMAND_INT": self._commands.on_command,
+            "SET_MODE": self._commands.on_set_mode,
             "FILE_TRANSFER_PROTOCOL": self._on_ftp,
             "SETUP_SIGNING": self._on_setup_signing,
         }
@@ -201,6 +205,10 @@ class Vehicle:
     def mission_items(self) -> list[dict]:
         """The committed mission as plain records (copies)."""
         return self._missions.items()
+
+    def no_go(self) -> list[dict]:
+        """The zones of the committed fence (fence.py; blackboard no_go's form, field cm), copies."""
+        return copy.deepcopy(self._missions.no_go)
 
     @property
     def current(self) -> int:
@@ -292,6 +300,8 @@ class Vehicle:
                 self._param_protocol.send(name)
         elif kind.startswith("COMMAND"):
             mav.command_ack_send(msg.command, mavlink.MAV_RESULT_DENIED, 0, 0, src[0], src[1])
+        elif kind == "SET_MODE":
+            mav.command_ack_send(mavlink.MAVLINK_MSG_ID_SET_MODE, mavlink.MAV_RESULT_DENIED, 0, 0, src[0], src[1])
         elif kind != "MISSION_SET_CURRENT":
             mav.mission_ack_send(src[0], src[1], mavlink.MAV_MISSION_DENIED, mavlink.MAV_MISSION_TYPE_MISSION)
 

@@ -108,7 +108,8 @@ def test_nan_disarm_and_nan_terminate_are_denied_and_the_run_goes_on(tmp_path):
         gcs.connect()
         gcs.start()
         until_state(gcs, "running")
-        for params in ((nan,), (0, nan), (0, float("inf"))):
+        # (param2 NaN is "unused": MAVSDK's plain disarm; an infinite one is refused)
+        for params in ((nan,), (0, float("inf")), (0, -float("inf"))):
             assert gcs.command(mavlink.MAV_CMD_COMPONENT_ARM_DISARM, *params) == mavlink.MAV_RESULT_DENIED
         assert gcs.command(mavlink.MAV_CMD_DO_FLIGHTTERMINATION, nan) == mavlink.MAV_RESULT_DENIED
         time.sleep(0.2)

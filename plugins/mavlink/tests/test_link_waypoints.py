@@ -9,6 +9,7 @@ import pytest
 from executive.geometry import TILE_CM
 from plugins.mavlink.gcs_client import ParamRejected
 from plugins.mavlink.mission import encode_item, fire, waypoint
+from plugins.mavlink.modes import state_of
 from plugins.mavlink.wire import mavlink
 
 from .helpers import make_lossy, send_raw
@@ -64,7 +65,7 @@ def test_lossy_upload_bad_param_garbage_then_the_mission_runs(tmp_path):
                 reached.append(m.seq)
             if m.get_type() == "MISSION_CURRENT":
                 current.append(m.seq)
-            return m.get_type() == "HEARTBEAT" and m.custom_mode == 3      # "done"
+            return m.get_type() == "HEARTBEAT" and state_of(m.custom_mode, m.system_status) == "done"
 
         drive(gcs, progress, timeout=30)
     finally:

@@ -26,18 +26,20 @@ def command_acks(rig, command, params):
 # every command of the table, with each parameter it reads made NaN, +inf and -inf
 READ = {M.MAV_CMD_MISSION_START: (0, 1), M.MAV_CMD_USER_1: (0,), M.MAV_CMD_DO_SET_SERVO: (0, 1),
         M.MAV_CMD_DO_PAUSE_CONTINUE: (0,), M.MAV_CMD_DO_FLIGHTTERMINATION: (0,),
-        M.MAV_CMD_COMPONENT_ARM_DISARM: (0, 1), M.MAV_CMD_DO_SET_MISSION_CURRENT: (0,),
-        M.MAV_CMD_REQUEST_MESSAGE: (0,), M.MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES: (0,)}
+        M.MAV_CMD_COMPONENT_ARM_DISARM: (0,), M.MAV_CMD_DO_SET_MISSION_CURRENT: (0,),
+        M.MAV_CMD_REQUEST_MESSAGE: (0,), M.MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES: (0,),
+        M.MAV_CMD_DO_SET_MODE: (0, 1), M.MAV_CMD_DO_SET_STANDARD_MODE: (0,)}
 GOOD = {M.MAV_CMD_MISSION_START: (0, 0), M.MAV_CMD_USER_1: (1,), M.MAV_CMD_DO_SET_SERVO: (9, 1900),
         M.MAV_CMD_DO_PAUSE_CONTINUE: (0,), M.MAV_CMD_DO_FLIGHTTERMINATION: (1,),
         M.MAV_CMD_COMPONENT_ARM_DISARM: (0, 21196), M.MAV_CMD_DO_SET_MISSION_CURRENT: (0,),
         M.MAV_CMD_REQUEST_MESSAGE: (M.MAVLINK_MSG_ID_AUTOPILOT_VERSION,),
-        M.MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES: (1,)}
+        M.MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES: (1,), M.MAV_CMD_DO_SET_MODE: (1, 4, 4),
+        M.MAV_CMD_DO_SET_STANDARD_MODE: (M.MAV_STANDARD_MODE_MISSION,)}
 CASES = [(cmd, i, bad) for cmd, used in READ.items() for i in used for bad in (NAN, INF, -INF)]
 
 
 def test_the_list_covers_the_whole_command_table():
-    commands = Commands(None, VehicleOptions(), {}, None, None, None, None, None)
+    commands = Commands(None, VehicleOptions(), {}, None, None, None, None, None, None)
     assert set(READ) == set(commands.table) == set(commands.reads)
     assert {c: tuple(r) for c, r in commands.reads.items()} == READ
 

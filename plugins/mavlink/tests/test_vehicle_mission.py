@@ -191,10 +191,11 @@ def test_empty_upload_clears_and_other_mission_types_are_refused(rig):
     rig.gcs.upload_mission(MISSION)
     rig.gcs.upload_mission([])
     assert rig.vehicle.mission_items() == []
-    rig.mav.mission_count_send(1, 1, 2, mavlink.MAV_MISSION_TYPE_FENCE)
+    rig.mav.mission_count_send(1, 1, 2, mavlink.MAV_MISSION_TYPE_RALLY)      # fences: test_vehicle_fence.py
     got = rig.run(0.05)
     ack, = of_type(got, "MISSION_ACK")
-    assert (ack.type, ack.mission_type) == (mavlink.MAV_MISSION_UNSUPPORTED, mavlink.MAV_MISSION_TYPE_FENCE)
+    assert (ack.type, ack.mission_type) == (mavlink.MAV_MISSION_UNSUPPORTED, mavlink.MAV_MISSION_TYPE_RALLY)
+    assert any("rally points are not supported" in text for _, text in rig.gcs.statustexts)
     rig.mav.mission_request_list_send(1, 1, mavlink.MAV_MISSION_TYPE_RALLY)   # MAVProxy asks on connect
     count, = of_type(rig.run(0.05), "MISSION_COUNT")
     assert (count.count, count.mission_type) == (0, mavlink.MAV_MISSION_TYPE_RALLY)

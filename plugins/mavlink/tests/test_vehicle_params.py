@@ -111,3 +111,47 @@ def test_executive_side_set_is_broadcast_without_an_event(rig):
     with pytest.raises(ValueError):
         rig.vehicle.set_param("BALLS", 99)
     assert rig.vehicle.param("BALLS") == 5
+
+
+# ---- param_types: "declared" (int parameters INT32, bytewise: MAVSDK / QGroundControl) ----------
+
+def bytewise(n: int) -> float:
+    import struct
+    return struct.unpack("<f", struct.pack("<i", n))[0]
+
+
+def test_declared_types_send_ints_as_int32_bytewise_and_floats_as_real32():
+    r = Rig(options=VehicleOptions(param_types="declared"))
+    try:
+        r.gcs.connect()
+        r.mav.param_request_list_send(1, 1)
+        values = {v.param_id: v for v in of_type(r.run(0.3), "PARAM_VALUE")}
+        assert values["BALLS"].param_type == mavlink.MAV_PARAM_TYPE_INT32
+        import struct
+        assert struct.unpack("<i", struct.pack("<f", values["BALLS"].param_value))[0] == 3
+        assert values["LAUNCH_X"].param_type == mavlink.MAV_PARAM_TYPE_REAL32
+        assert values["LAUNCH_X"].param_value == 4.0
+        assert r.gcs.command(mavlink.MAV_CMD_REQUEST_MESSAGE, mavlink.MAVLINK_MSG_ID_AUTOPILOT_VERSION) == 0
+        r.run(0.05)
+        assert r.gcs.last["AUTOPILOT_VERSION"].capabilities & mavlink.MAV_PROTOCOL_CAPABILITY_PARAM_ENCODE_BYTEWISE
+    finally:
+        r.close()
+
+
+@pytest.mark.parametrize("value,ptype,stored", [
+    (bytewise(2), mavlink.MAV_PARAM_TYPE_INT32, 2),          # MAVSDK set_param_int
+    (2.0, mavlink.MAV_PARAM_TYPE_INT32, 2),                  # ArduPilot-style cast
+    (2.0, mavlink.MAV_PARAM_TYPE_REAL32, 2),                 # MAVProxy
+    (bytewise(1), mavlink.MAV_PARAM_TYPE_UINT8, 1),
+])
+def test_an_int_set_is_read_in_either_encoding(rig, value, ptype, stored):
+    rig.mav.param_set_send(1, 1, b"START_CORNER", value, ptype)
+    rig.run(0.1)
+    assert rig.vehicle.param("START_CORNER") == stored
+
+
+def test_a_bytewise_negative_int_is_refused_not_taken_as_nan(rig):
+    rig.mav.param_set_send(1, 1, b"BALLS", bytewise(-1), mavlink.MAV_PARAM_TYPE_INT32)
+    rig.run(0.1)
+    assert rig.vehicle.param("BALLS") == 3
+    assert any("-1" in text for _, text in rig.gcs.statustexts)

@@ -5,7 +5,7 @@ import pytest
 
 from executive.geometry import advance
 from plugins.mavlink.statustext import statustext_chunks
-from plugins.mavlink.telemetry import MISSION_STATES
+from plugins.mavlink.modes import mode_of_state
 from plugins.mavlink.vehicle import VehicleOptions
 
 from .helpers import Rig, mavlink, of_type
@@ -29,7 +29,7 @@ def test_heartbeat_reflects_the_mission_state(rig, state, armed, status):
     rig.vehicle.set_mission_state(state)
     hb = of_type(rig.run(1.1), "HEARTBEAT")[-1]
     assert bool(hb.base_mode & mavlink.MAV_MODE_FLAG_SAFETY_ARMED) == armed
-    assert hb.custom_mode == MISSION_STATES.index(state)
+    assert hb.custom_mode == mode_of_state(state).custom_mode
     assert hb.system_status == status
     assert rig.gcs.telemetry()["state"] == state
 
@@ -68,9 +68,10 @@ def test_pose_telemetry_round_trips_through_the_client(rig):
     assert pose["theta_deg"] == pytest.approx(30.0, abs=1e-4)
 
 
-def test_mission_current_only_while_running(rig):
+def test_mission_current_streamed_before_and_while_running(rig):
     rig.gcs.upload_mission([{"waypoint": [1, 1]}, {"waypoint": [2, 2]}, {"fire": 1}])
-    assert of_type(rig.run(2.1), "MISSION_CURRENT") == []
+    before = of_type(rig.run(2.1), "MISSION_CURRENT")
+    assert len(before) >= 2 and before[-1].mission_state == mavlink.MISSION_STATE_NOT_STARTED
     rig.vehicle.set_mission_state("running")
     mc = of_type(rig.run(2.1), "MISSION_CURRENT")
     assert len(mc) >= 2
