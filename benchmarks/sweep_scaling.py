@@ -1,13 +1,17 @@
 """Sweep throughput: the competition mission over randomized layouts.
 
-1. N trials (default 200) with 2 jobs: wall time (target < 180 s on 2 cores),
+1. N trials (default 1000) with 2 jobs: wall time (target <= 90 s on 2 cores),
    success rate (target >= 99 %; success = the tree succeeded, the final
    estimate is within 5 cm of the truth, >= 1 hit), final position error at the start corner
    (target p95 <= 2 cm), and the failures explained.
-2. The first M trials (default 40) with 1 job and with 2 jobs: speed-up
-   (target >= 1.8).
-Prints tables, then {"trials", "wall_2jobs_s", "success_rate", "pos_p95_cm",
-"speedup_2_vs_1"}.
+2. The first M trials (default 100) with 1 job and with 2 jobs: speed-up
+   (target >= 1.9).
+3. Per-trial start-up: in this process, the time from a trial's start (run_trial)
+   to its first control cycle (loading the files, building the robot, the world
+   and the tree), over the first K trials (default 20), and its share of a trial.
+Prints tables, then {"trials", "wall_2jobs_s", "success_rate", "pos_p95_cm", "home_p95_cm",
+"speedup_trials", "wall_1job_s", "wall_2jobs_m_s", "speedup_2_vs_1", "startup_ms", "startup_share",
+"trial_ms"}.
 """
 from __future__ import annotations
 
@@ -21,7 +25,8 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
 
 from executive import Pose, corner_transform  # noqa: E402
-from executive.sweep import TrialSpec, percentiles, print_table, run_sweep, summarize, write_sweep  # noqa: E402
+import executive.runtime as runtime  # noqa: E402
+from executive.sweep import TrialSpec, percentiles, print_table, run_sweep, run_trial, summarize, write_sweep  # noqa: E402
 
 MISSION = os.path.join(ROOT, "missions", "competition.yaml")
 ROBOT = os.path.join(ROOT, "missions", "robots", "sim.yaml")
@@ -40,10 +45,41 @@ def timed(n: int, jobs: int):
     return records, time.perf_counter() - t0
 
 
+def _positive(text: str) -> int:
+    if not text.isdigit() or int(text) < 1:
+        raise argparse.ArgumentTypeError(f"a whole number >= 1, got '{text}'")
+    return int(text)
+
+
+def startup(k: int) -> tuple[float, float]:
+    """(mean ms from a trial's start to its first control cycle, mean ms of a whole trial),
+    over k trials run one after the other in this process (after one to warm up)."""
+    original = runtime.Runner._cycle
+    first: list[float] = []
+
+    def cycle(self):
+        if len(first) < len(starts):
+            first.append(time.perf_counter())
+        return original(self)
+
+    starts, ends = [], []
+    run_trial(specs(1)[0])
+    runtime.Runner._cycle = cycle
+    try:
+        for spec in specs(k, seed=1001):
+            starts.append(time.perf_counter())
+            run_trial(spec)
+            ends.append(time.perf_counter())
+    finally:
+        runtime.Runner._cycle = original
+    return (sum(f - s for f, s in zip(first, starts)) / k * 1e3, sum(e - s for e, s in zip(ends, starts)) / k * 1e3)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("-n", type=int, default=200)
-    ap.add_argument("-m", type=int, default=40, help="trials for the speed-up measurement")
+    ap.add_argument("-n", type=_positive, default=1000, help="trials with 2 jobs")
+    ap.add_argument("-m", type=_positive, default=100, help="trials for the speed-up measurement")
+    ap.add_argument("-k", type=_positive, default=20, help="trials for the start-up measurement")
     ap.add_argument("--out", default=os.path.join(ROOT, "out", "bench_sweep"))
     a = ap.parse_args()
 
@@ -57,9 +93,12 @@ def main() -> None:
     _, wall1m = timed(a.m, 1)
     _, wall2m = timed(a.m, 2)
     speedup = wall1m / wall2m
+    startup_ms, trial_ms = startup(a.k)
     print(f"\n{'trials':>8}{'1 job (s)':>12}{'2 jobs (s)':>12}{'speed-up':>10}")
-    print(f"{a.m:>8}{wall1m:>12.1f}{wall2m:>12.1f}{speedup:>10.2f}")
-    print(f"{a.n} trials with 2 jobs: {wall2:.1f} s (target < 180 s)")
+    print(f"{a.m:>8}{wall1m:>12.1f}{wall2m:>12.1f}{speedup:>10.2f}   (target >= 1.9)")
+    print(f"{a.n} trials with 2 jobs: {wall2:.1f} s (target <= 90 s), {wall2 / a.n * 2e3:.0f} ms per trial per job")
+    print(f"per-trial start-up (files, robot, world, tree; until the first cycle), {a.k} trials in one process: "
+          f"{startup_ms:.1f} ms of a {trial_ms:.0f} ms trial ({startup_ms / trial_ms:.1%})")
     # where the robot really ended vs where return_to_start aims: the start corner's
     # crossing, one tile from each of its walls
     home = []
@@ -73,7 +112,9 @@ def main() -> None:
     pos = s["errors"].get("pos_error_cm", {})
     print(json.dumps({"trials": a.n, "wall_2jobs_s": round(wall2, 1), "success_rate": s["success_rate"],
                       "pos_p95_cm": pos.get("p95"), "home_p95_cm": hp["p95"],
-                      "speedup_2_vs_1": round(speedup, 3)}))
+                      "speedup_trials": a.m, "wall_1job_s": round(wall1m, 2), "wall_2jobs_m_s": round(wall2m, 2),
+                      "speedup_2_vs_1": round(speedup, 3), "startup_ms": round(startup_ms, 2),
+                      "startup_share": round(startup_ms / trial_ms, 4), "trial_ms": round(trial_ms, 1)}))
 
 
 if __name__ == "__main__":

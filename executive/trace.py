@@ -7,7 +7,8 @@ Line types (documented in docs/trace.md):
           only), bb: {key: value} (changed only), est: [x, y, theta], true: [x, y, theta] (simulation only),
           us: the raw ultrasonic reading, cm (when it changed)}
   event  {type, t, kind, ...}
-  end    {type, t, status, reason, ticks, stats, errors}
+  end    {type, t, status, reason, ticks, stats, errors, coverage}
+         + success, objectives [{name, required, value, met, op, unit, text}], time_limit (version 4)
 Each line is one unbuffered write, so a crash loses at most the current tick.
 """
 from __future__ import annotations
@@ -21,7 +22,8 @@ from typing import Any
 
 from .errors import OutputError
 
-VERSION = 3  # 2: `feedback` in tick lines, each node's type and params, `errors` in the end line; 3: `coverage` in the end line
+VERSION = 4  # 2: `feedback` in tick lines, each node's type and params, `errors` in the end line; 3: `coverage` in the end line;
+# 4: `success`, `objectives` and `time_limit` in the end line
 _MISSING = object()
 
 
@@ -76,10 +78,12 @@ class Trace:
 
     def _put(self, data: bytes) -> None:
         """One whole line, or none: a short write goes on; a failed one cuts the file back."""
-        view = memoryview(data)
         try:
-            while view:
-                view = view[self.stream.write(view):]
+            done = self.stream.write(data)   # all of it, nearly always
+            if done != len(data):
+                view = memoryview(data)[done or 0:]
+                while view:
+                    view = view[self.stream.write(view) or 0:]
         except OSError as exc:
             self._failed(exc)
         self.size += len(data)
@@ -106,7 +110,14 @@ class Trace:
         more than the rest of the executive's work in a tick."""
         if self.stream is None:
             return
-        parts = ['{"type":"tick","tick":', str(tick), ',"t":', repr(round(t, 6))]
+        head = '{"type":"tick","tick":%d,"t":%r' % (tick, round(t, 6))
+        if not (nodes or feedback or bb) and est is not None and true is not None:  # most ticks
+            line = head + ',"est":[%.4f,%.4f,%.4f],"true":[%.4f,%.4f,%.4f]' % (*est, *true)
+            if us is not None:
+                line += ',"us":%s' % (repr(round(us, 2)) if math.isfinite(us) else '"%s"' % us)
+            self._put((line + "}\n").encode("utf-8"))
+            return
+        parts = [head]
         if nodes:
             parts += [',"nodes":', _strings(nodes, encode_basestring_ascii)]
         if feedback:
@@ -148,7 +159,11 @@ class ChangeTracker:
         """({name: status}, {name: feedback message}) of the nodes where they changed."""
         status, feedback = {}, {}
         last_status, last_feedback = self.last_status, self.last_feedback
-        for i, node in enumerate(self.nodes):
+        nodes = self.nodes
+        # most ticks change nothing: two list comparisons (each element `is`, then ==) say so
+        if [n.status for n in nodes] == last_status and [n.feedback_message for n in nodes] == last_feedback:
+            return status, feedback
+        for i, node in enumerate(nodes):
             s = node.status
             if s is not last_status[i]:
                 last_status[i] = s
@@ -164,6 +179,8 @@ class ChangeTracker:
         last = self.last_bb
         for k, v in self.storage.items():
             p = last.get(k, _MISSING)
+            if p is v and v.__class__ not in (list, dict):   # _same's first case, without the call
+                continue
             if p is _MISSING or not _same(p, v):
                 last[k] = copy.deepcopy(v) if isinstance(v, (list, dict)) else v
                 out[k.lstrip("/")] = v

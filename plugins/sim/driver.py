@@ -106,10 +106,9 @@ class SimDriver(SimulatedDriver):
         return self.world
 
     def read(self) -> SensorFrame:
-        w = self._w()
+        w = self.world if self.world is not None else self._w()   # every cycle: the short way first
         left, right = w.colours()
-        return SensorFrame(t=w.time, tacho_deg=w.tacho_counts(), ultrasonic_cm=float(w.ultrasonic_cm()),
-                           colour={"left": left, "right": right})
+        return SensorFrame(w.time, w.tacho_counts(), float(w.ultrasonic_cm()), {"left": left, "right": right})
 
     def command(self, speeds: dict[str, float]) -> None:
         w = self._w()

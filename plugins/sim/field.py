@@ -40,6 +40,7 @@ problem found, each at FILE:LINE:COL of the offending key or value;
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass
 
 from executive import (TILE_CM, Pose, Setting, SourceError, SourceErrors, Where, check_mapping, corner_transform,
@@ -439,8 +440,35 @@ def check_field_file(path: str) -> list[SourceError]:
     return _parse(doc, path)[1]
 
 
+_LOADED: dict[str, tuple] = {}   # path -> (the file's identity, its Field): the last few fields loaded
+_LOADED_SIZE = 8
+
+
+def _identity(path: str) -> tuple | None:
+    try:
+        st = os.stat(path)
+    except (OSError, ValueError):
+        return None
+    return st.st_dev, st.st_ino, st.st_size, st.st_mtime_ns
+
+
 def load_field(path: str) -> Field:
-    """The field of a file; SourceErrors with every problem when it is not valid."""
+    """The field of a file; SourceErrors with every problem when it is not valid.
+    Every run loads its field: one loaded before from the same, unchanged file is
+    handed out again (a Field is immutable)."""
+    ident = _identity(path)
+    known = _LOADED.get(path)
+    if ident is not None and known is not None and known[0] == ident:
+        return known[1]
+    field = _load_field(path)
+    if ident is not None:
+        while len(_LOADED) >= _LOADED_SIZE:
+            _LOADED.pop(next(iter(_LOADED)))
+        _LOADED[path] = (ident, field)
+    return field
+
+
+def _load_field(path: str) -> Field:
     try:
         doc = load_file(path)
     except SourceError as exc:

@@ -163,12 +163,22 @@ class _HotCalls:
     """The Chipmunk calls of the sub-step loop, made directly when this pymunk
     build exposes them: its property wrappers cost more than the physics
     (pymunk 7.4: 0.7 µs per velocity set through the property, 0.2 µs direct).
-    Space.step stays pymunk's own: it manages the callbacks and locking."""
+    The step itself too: Space.step's wrapper checks new bodies' masses and runs
+    the adds, removes and post-step callbacks queued during a step, none of
+    which this world has once it is built (its collision callbacks only record);
+    the wrapper cost as much as Chipmunk's step."""
 
-    def __init__(self, body: pymunk.Body, tracks: list[pymunk.Body]):
+    def __init__(self, body: pymunk.Body, tracks: list[pymunk.Body], space: pymunk.Space):
         # pymunk-private handles: the fast path described at the imports
-        if _lib is not None and all(hasattr(b, "_body") for b in (body, *tracks)):
+        if _lib is not None and all(hasattr(b, "_body") for b in (body, *tracks)) and hasattr(space, "_space"):
             cp = body._body
+            get_position = _lib.cpBodyGetPosition
+
+            def position() -> tuple[float, float]:
+                p = get_position(cp)
+                return p.x, p.y
+            self.position = position
+            self.step = partial(_lib.cpSpaceStep, space._space)
             self.angle = partial(_lib.cpBodyGetAngle, cp)
             self.angular_velocity = partial(_lib.cpBodyGetAngularVelocity, cp)
             self.set_angular_velocity = partial(_lib.cpBodySetAngularVelocity, cp)
@@ -181,6 +191,8 @@ class _HotCalls:
             self.set_velocity = partial(_lib.cpBodySetVelocity, cp)
             self.set_track_velocity = [partial(_lib.cpBodySetVelocity, t._body) for t in tracks]
         else:  # other pymunk builds (and a test)
+            self.position = lambda: tuple(body.position)
+            self.step = space.step
             self.angle = lambda: body.angle
             self.angular_velocity = lambda: body.angular_velocity
             self.set_angular_velocity = partial(setattr, body, "angular_velocity")
@@ -251,14 +263,7 @@ class World:
         self.start_pose = draw_start_pose(field, start_rng, clearance_cm=self.radius_cm + 0.5)
         self.place(self.start_pose)
 
-        # sensors
-        self._us_reach = m.us_max_cm + 1.0
-        self._us_rays = [(self._us_reach * math.cos(a), self._us_reach * math.sin(a))
-                         for a in self._cone_offsets()]
-        self._us_value: int | None = None
-        self._us_t = -math.inf
-        self._colour_value = [0.0, 0.0]
-        self._colour_t = -math.inf
+        self._init_sensors()
 
         # launcher
         self.balls_left = m.balls
@@ -268,6 +273,23 @@ class World:
         self._fire_armed = True
 
     # --- construction -------------------------------------------------------
+    def _init_sensors(self) -> None:
+        m, field, geometry = self.model, self.field, self.geometry
+        self._us_reach = m.us_max_cm + 1.0
+        self._us_rays = [(self._us_reach * math.cos(a), self._us_reach * math.sin(a))
+                         for a in self._cone_offsets()]
+        self._us_value: int | None = None
+        self._us_t = -math.inf
+        self._us_true_frame: tuple | None = None   # the frame the last cast was made from
+        self._us_true = 0.0
+        self._colour_value = [0.0, 0.0]
+        self._colour_t = -math.inf
+        half_w = field.gridline_width_cm / 2.0
+        # what line_fractions needs, looked up once: tile, tiles across, line half-width, footprint
+        self._lines = (field.tile_cm, *field.size_tiles, half_w, m.colour_footprint_cm,
+                       half_w + m.colour_footprint_cm)
+        self._colour_offsets = (geometry.colour_behind_cm, geometry.colour_separation_cm / 2.0)
+
     def _build_space(self) -> None:
         m, f = self.model, self.field
         self.space = space = pymunk.Space()
@@ -307,7 +329,7 @@ class World:
             space.add(track, joint)
             self._tracks.append(track)
 
-        self._hot = _HotCalls(body, self._tracks)
+        self._hot = _HotCalls(body, self._tracks, space)
         self._rays = _RayCaster(space)
         self._touching: dict = {}        # shape -> open contacts
         self._let_go: dict = {}          # shape -> time of the last separation
@@ -382,7 +404,9 @@ class World:
         h = self._h
         speed, angle, cmd, dv, mean = self._speed, self._angle, self._cmd, self._dv, self._mean
         launcher_moved = False
-        for i in range(4):
+        # the launcher's motors are still most of the time: their loop is skipped then
+        # (a still motor's shaft does not turn; only the drive motors' mean speeds are used)
+        for i in (range(4) if speed[_M1] or cmd[_M1] or speed[_M2] or cmd[_M2] else (_LEFT, _RIGHT)):
             v, c = speed[i], cmd[i]
             if v != c:
                 step = dv[i]
@@ -426,7 +450,7 @@ class World:
         cx, cy = spin * math.cos(phi), spin * math.sin(phi)
         hot.set_track_velocity[0]((vx - cx, vy - cy))
         hot.set_track_velocity[1]((vx + cx, vy + cy))
-        self.space.step(h)
+        hot.step(h)
         if v_left == 0.0 and v_right == 0.0:
             bx, by = hot.velocity()
             self._at_rest = abs(bx) + abs(by) < 1e-9 and abs(hot.angular_velocity()) < 1e-9
@@ -460,16 +484,17 @@ class World:
 
     # --- pose -----------------------------------------------------------------
     def true_pose(self) -> Pose:
-        x, y = self.body.position
-        return Pose(x, y, wrap360(90.0 - math.degrees(self.body.angle)))
+        hot = self._hot
+        x, y = hot.position()
+        return Pose(x, y, wrap360(90.0 - math.degrees(hot.angle())))
 
     def _frame(self) -> tuple[float, float, float, float]:
         """Axle centre and heading unit vector (sin θ, cos θ) = (cos φ, sin φ),
         computed once per step: every sensor sample of a cycle reuses it."""
         f = self._frame_cache
         if f is None:
-            x, y = self.body.position
-            phi = self.body.angle
+            x, y = self._hot.position()
+            phi = self._hot.angle()
             f = self._frame_cache = (x, y, math.cos(phi), math.sin(phi))
         return f
 
@@ -490,7 +515,16 @@ class World:
 
     def ultrasonic_true_cm(self) -> float:
         """Noise-free distance from the sensor to the nearest wall/obstacle in its cone
-        (us_max_cm when nothing is in range)."""
+        (us_max_cm when nothing is in range). The walls and obstacles never move, so
+        the rays are cast again only when the robot has (a robot standing still, when
+        it fires, waits or is stuck, reuses its last cast)."""
+        frame = self._frame()
+        if frame != self._us_true_frame:
+            self._us_true_frame, self._us_true = frame, self._cast_ultrasonic()
+        return self._us_true
+
+    def _cast_ultrasonic(self) -> float:
+        """The rays of ultrasonic_true_cm, cast from where the robot is now."""
         x, y, c, s = self._frame()
         off = self.geometry.ultrasonic_offset_cm
         sx, sy = x + off * c, y + off * s
@@ -518,19 +552,14 @@ class World:
     def colour_sensor_positions(self) -> list[tuple[float, float]]:
         """Field positions of the left and right colour sensors."""
         x, y, fx, fy = self._frame()
-        g = self.geometry
-        bx, by = x - g.colour_behind_cm * fx, y - g.colour_behind_cm * fy
-        half = g.colour_separation_cm / 2.0
+        behind, half = self._colour_offsets
+        bx, by = x - behind * fx, y - behind * fy
         lx, ly = -fy, fx            # the robot's left: heading turned 90° counter-clockwise
         return [(bx + half * lx, by + half * ly), (bx - half * lx, by - half * ly)]
 
     def line_fractions(self) -> list[float]:
         """Fraction of each sensor's footprint on a gridline (left, right)."""
-        T = self.field.tile_cm
-        nx, ny = self.field.size_tiles
-        half_w = self.field.gridline_width_cm / 2.0
-        r = self.model.colour_footprint_cm
-        reach = half_w + r
+        T, nx, ny, half_w, r, reach = self._lines
         out = []
         for px, py in self.colour_sensor_positions():
             kx, ky = round(px / T), round(py / T)
