@@ -30,7 +30,7 @@ def layouts(s):
 # --- item 1: --field F runs every trial on F's layout ------------------------------------
 
 def test_a_given_field_is_every_trials_layout(tmp_path):
-    field = os.path.join(FIELDS, "default.yaml")   # start corner 0, a box and a cylinder, random start
+    field = os.path.join(FIELDS, "clear.yaml")   # start corner 0, a box and a cylinder, random start
     s, _ = sweep(tmp_path, SQUARE, "--robot", MINIMAL, "--field", field, "--min-success", "0")
     assert len(set(layouts(s))) == 1
     world = s["records"][0]["world"]

@@ -1,14 +1,16 @@
-"""fire: load and fire balls with the ball launcher, optionally aiming first."""
+"""fire: load and fire balls with the ball launcher, optionally aiming first (and refusing a
+target beyond the launcher's range); choose_launch_point: the launch point given, or one derived
+from the target and the launcher's range."""
 from __future__ import annotations
 
 from typing import Optional
 
-from executive import (BallLauncher, Behaviour, Motion, Output, Port, PortError, Pose, Salvo, Status,
-                       tiles_to_cm)
+from py_trees.common import Access
 
+from executive import (REQUIRED, TILE_CM, BallLauncher, Behaviour, Motion, Output, Pathfinder, Port, PortError,
+                       Pose, Salvo, Status, tiles_to_cm)
 
-# a target this much beyond the range still counts as in range (the pose estimate's own error)
-RANGE_TOLERANCE_CM = 2.0
+from .launcher_math import beyond_range, launch_crossings
 
 
 class Fire(Behaviour):
@@ -25,6 +27,10 @@ class Fire(Behaviour):
              "when it is set, and write the count left back after each shot"),
         Output("balls", "int", "balls", "balls", "the balls the robot carries: read when the node starts "
                "(use_blackboard), the count left written after each shot"),
+        Port("allow_out_of_range", "bool", False, "", "fire at a target beyond the launcher's range (a warning) "
+             "instead of failing"),
+        Port("range_tolerance_cm", "float", 5.0, "cm", "a target this much beyond the range still counts as in "
+             "range (the pose estimate's error; a ball hits within the target's radius)", min=0.0),
     )
 
     def initialise(self) -> None:
@@ -65,7 +71,14 @@ class Fire(Behaviour):
         distance = pose.distance_to(Pose(*target_cm))
         self.robot.event("aim", target=list(target), heading=round(heading, 2),
                          distance_cm=round(distance, 1), range_cm=self.launcher.range_cm)
-        if distance > self.launcher.range_cm + RANGE_TOLERANCE_CM:
+        if not beyond_range(distance, self.launcher.range_cm, self.param("range_tolerance_cm")):
+            return
+        if not self.param("allow_out_of_range"):
+            self.turn = None
+            self.refused = (f"the target is {distance:.0f} cm away, beyond the launcher's range of "
+                            f"{self.launcher.range_cm:g} cm (+{self.param('range_tolerance_cm'):g} cm): not firing "
+                            "(allow_out_of_range: true fires anyway)")
+        else:
             self.robot.warn(f"'{self.name}' fires at a target {distance:.0f} cm away, beyond the launcher's "
                             f"range of {self.launcher.range_cm:g} cm", node=self.name,
                             distance_cm=round(distance, 1), range_cm=self.launcher.range_cm)
@@ -117,3 +130,89 @@ class Fire(Behaviour):
             self.robot.set_speeds(m1=0.0, m2=0.0)
             if self.turn is not None:
                 self.robot.drive(0.0, 0.0)
+
+
+NO_GO_KEY = "no_go"   # the shared contract: zones the robot must keep out of (the pathfinder's job)
+
+
+def _field_size(value) -> tuple[int, int]:
+    if (not isinstance(value, (list, tuple)) or len(value) != 2
+            or any(isinstance(v, bool) or not isinstance(v, (int, float)) or v != int(v) or v < 1 for v in value)):
+        raise ValueError(f"field_tiles: the field size must be [nx, ny] in whole tiles >= 1, got {value!r}")
+    return int(value[0]), int(value[1])
+
+
+class ChooseLaunchPoint(Behaviour):
+    TYPE = "choose_launch_point"
+    DESCRIPTION = ("the launch point: the one on the blackboard when it is set (the instructions'), else a "
+                   "gridline crossing from which the launcher's range reaches the target, free and reachable "
+                   "for the pathfinder (no-go zones, obstacles known), the nearest the robot of the best; "
+                   "writes it")
+    REQUIRES = ("ball_launcher",)
+    PORTS = (
+        Port("target", "point", REQUIRED, "tiles", "what the balls must hit", min=0.0, max=64.0, within="field_size"),
+        Port("field_tiles", "any", None, "tiles", "field size [nx, ny]; null: the pathfinder's (else 12 x 12). "
+             "Give \"${field_size}\" to use the map information"),
+        Port("max_miss_cm", "float", 10.0, "cm", "a crossing qualifies when its distance to the target is within "
+             "this of the launcher's range", min=0.0, max=100.0),
+        Output("launch_point", "point", "launch_point", "tiles", "read when the node starts: kept when set "
+               "(not null); else the derived point is written"),
+    )
+
+    def __init__(self, name="", params=None, refs=None):
+        super().__init__(name, params, refs)
+        self._zones = self.attach_blackboard_client(name=f"{self.name} no_go")
+        self._zones.register_key(key=NO_GO_KEY, access=Access.READ)
+
+    def initialise(self) -> None:
+        self.outcome, self.reason = Status.FAILURE, ""
+        try:
+            given = self.read_output("launch_point") if self.written("launch_point") else None
+            if given is not None:
+                self.robot.event("launch_point", point=list(given), derived=False)
+                self.outcome, self.reason = Status.SUCCESS, f"given: {list(given)}"
+                return
+            point = self._derive()
+        except (PortError, ValueError) as exc:
+            self.reason = str(exc)
+            return
+        self.write("launch_point", [float(point[0]), float(point[1])])
+        self.outcome = Status.SUCCESS
+
+    def _planner(self) -> Optional[Pathfinder]:
+        if not self.robot.has("pathfinder"):
+            return None
+        planner: Pathfinder = self.robot.module("pathfinder")
+        try:
+            zones = self._zones.get(NO_GO_KEY)
+        except KeyError:
+            zones = None
+        planner.set_no_go(list(zones or []))
+        return planner
+
+    def _derive(self) -> tuple[int, int]:
+        target_tiles = self.param("target")
+        target = tiles_to_cm(target_tiles)
+        planner = self._planner()
+        given = self.param("field_tiles")
+        field = _field_size(given) if given is not None else (tuple(planner.field_tiles) if planner else (12, 12))
+        launcher: BallLauncher = self.robot.module("ball_launcher")
+        pose = self.robot.pose
+        start = (pose.x_cm, pose.y_cm)
+        for i, j in launch_crossings(target, launcher.range_cm, field, TILE_CM, self.param("max_miss_cm"), start):
+            point = (i * TILE_CM, j * TILE_CM)
+            if planner is not None and planner.plan(start, point) is None:
+                continue      # in a no-go zone, on a known obstacle, or unreachable
+            distance = Pose(*point).distance_to(Pose(*target))
+            self.robot.event("launch_point", point=[float(i), float(j)], derived=True,
+                             distance_cm=round(distance, 1), range_cm=launcher.range_cm,
+                             heading=round(launcher.aim_heading(Pose(*point), target), 2))
+            self.reason = f"derived: [{i}, {j}], {distance:.1f} cm from the target"
+            return i, j
+        raise ValueError(f"no free gridline crossing of the {field[0]} x {field[1]} tile field is within "
+                         f"{self.param('max_miss_cm'):g} cm of the launcher's range ({launcher.range_cm:g} cm) of "
+                         f"the target [{target_tiles[0]:.2f}, {target_tiles[1]:.2f}] tiles")
+
+    def update(self) -> Status:
+        self.feedback_message = self.reason
+        return self.outcome

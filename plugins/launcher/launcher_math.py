@@ -8,6 +8,7 @@ Field conventions (docs/conventions.md): centimetres, heading 0 = north, clockwi
 """
 from __future__ import annotations
 
+import math
 from typing import NamedTuple, Optional
 
 from executive import bearing_deg
@@ -63,3 +64,26 @@ def with_return_to_rest(steps: list[Step], return_dps: float) -> list[Step]:
 def aim_heading(x: float, y: float, tx: float, ty: float) -> float:
     """Heading in [0, 360) the robot must face at (x, y) to shoot at (tx, ty)."""
     return bearing_deg(tx - x, ty - y)
+
+
+def beyond_range(distance_cm: float, range_cm: float, tolerance_cm: float) -> bool:
+    """Whether a target distance_cm away is out of a launcher's range (tolerance_cm allowed)."""
+    return distance_cm > range_cm + tolerance_cm
+
+
+def launch_crossings(target_cm: tuple[float, float], range_cm: float, field_tiles: tuple[int, int],
+                     tile_cm: float, max_miss_cm: float,
+                     robot_cm: Optional[tuple[float, float]] = None) -> list[tuple[int, int]]:
+    """Gridline crossings (whole tiles, off the walls) from which a ball that flies range_cm
+    lands within max_miss_cm of the target, best first: the smallest miss, then the nearest
+    the robot (rounded to 0.1 cm, so equal misses tie)."""
+    tx, ty = target_cm
+    scored = []
+    for i in range(1, field_tiles[0]):
+        for j in range(1, field_tiles[1]):
+            x, y = i * tile_cm, j * tile_cm
+            miss = abs(math.hypot(tx - x, ty - y) - range_cm)
+            if miss <= max_miss_cm:
+                travel = math.hypot(x - robot_cm[0], y - robot_cm[1]) if robot_cm else 0.0
+                scored.append((round(miss, 1), travel, (i, j)))
+    return [c for _, _, c in sorted(scored)]

@@ -8,12 +8,18 @@ Motors stop whenever a behaviour ends, including when it is preempted.
 """
 from __future__ import annotations
 
+from py_trees.common import Access
+
 from executive import (TILE_CM, Behaviour, Pathfinder, Pose, Port, PortError, Status, corner_transform,
                        tiles_to_cm)
 
 from .common import FIELD_TILES_PORT, field_point, fmt_point, off_field, parse_field_tiles
 from .navigator_math import heading_to
 from .pathfinder import AStarPathfinder, AxisPathfinder, SegmentedPathfinder
+from .zones import Zone, parse_zones, path_conflict, zone_at
+
+NO_GO_KEY = "no_go"          # the shared contract: zones the robot must keep out of (cm)
+BODY_HALF_WIDTH_CM = 8.0     # a straight leg the behaviour draws itself keeps this from every zone
 
 TRAVEL_REQUIRES = ("navigator", "pathfinder", "pilot", "obstacle_avoider")
 PATHS = ("pathfinder", "direct", "axis", "segmented", "astar")
@@ -34,8 +40,41 @@ class _Travel(Behaviour):
 
     REQUIRES = TRAVEL_REQUIRES
 
+    def __init__(self, name="", params=None, refs=None):
+        super().__init__(name, params, refs)
+        self._zones_bb = self.attach_blackboard_client(name=f"{self.name} no_go")
+        self._zones_bb.register_key(key=NO_GO_KEY, access=Access.READ)
+
     def plan(self) -> list[tuple[tuple[float, float], bool]]:
         raise NotImplementedError
+
+    def no_go(self) -> tuple[list, list[Zone]]:
+        """The blackboard's no-go zones, as written and parsed; refused when malformed."""
+        try:
+            raw = self._zones_bb.get(NO_GO_KEY)
+        except KeyError:
+            raw = None
+        try:
+            zones = parse_zones(raw, f"blackboard '{NO_GO_KEY}'")
+        except ValueError as exc:
+            raise Refused(str(exc)) from None
+        return list(raw or []), zones
+
+    def planned(self, planner: Pathfinder, start, target, zones: list[Zone]) -> list:
+        """The planner's path from start to target, refused with its reason, or when it enters a zone."""
+        path = planner.plan(start, target)
+        if path is None:
+            raise Refused(f"no path to {fmt_point(target)}: {planner.last_reason}")
+        self.check_clear(start, path, zones, 0.0, f"the {planner.NAME} path to {fmt_point(target)}")
+        return path
+
+    @staticmethod
+    def check_clear(start, path, zones: list[Zone], clearance_cm: float, what: str) -> None:
+        conflict = path_conflict(start, path, zones, clearance_cm)
+        if conflict is not None:
+            k, z = conflict
+            near = f"within {clearance_cm:g} cm of" if clearance_cm > 0.0 else "into"
+            raise Refused(f"{what} runs {near} no-go zone {z} ({zones[z].describe()}) on its leg {k + 1}")
 
     def field_tiles(self) -> tuple[int, int]:
         pathfinder = self.robot.module("pathfinder")
@@ -106,13 +145,18 @@ class GoTo(_Travel):
 
     def plan(self):
         target = self.target_cm()
+        raw, zones = self.no_go()
         pose = self.robot.pose
+        start = (pose.x_cm, pose.y_cm)
         if self.param("path") == "direct":
+            why = zone_at(target, zones, BODY_HALF_WIDTH_CM)
+            if why:
+                raise Refused(f"the target {fmt_point(target)} {why}")
+            self.check_clear(start, [target], zones, BODY_HALF_WIDTH_CM, f"the straight line to {fmt_point(target)}")
             return [(target, True)]
         planner = self.planner()
-        path = planner.plan((pose.x_cm, pose.y_cm), target)
-        if path is None:
-            raise Refused(f"no path to {fmt_point(target)}: {planner.last_reason}")
+        planner.set_no_go(raw)
+        path = self.planned(planner, start, target, zones)
         return [(p, False) for p in path[:-1]] + [(target, True)]
 
 
@@ -125,7 +169,23 @@ class FollowPath(_Travel):
         points = self.param("points")
         if not points:
             raise Refused("no points to follow")
-        return [(self.on_field(f"points[{k}]", p), True) for k, p in enumerate(points)]
+        raw, zones = self.no_go()
+        pose = self.robot.pose
+        previous = (pose.x_cm, pose.y_cm)
+        planner: Pathfinder = self.robot.module("pathfinder")
+        planner.set_no_go(raw)
+        plan = []
+        for k, p in enumerate(points):
+            point = self.on_field(f"points[{k}]", p)
+            why = zone_at(point, zones, BODY_HALF_WIDTH_CM)
+            if why:
+                raise Refused(f"points[{k}] {fmt_point(point)} {why}")
+            if path_conflict(previous, [point], zones, BODY_HALF_WIDTH_CM) is not None:
+                # the straight leg would touch a zone: the pathfinder's way round it
+                plan += [(q, False) for q in self.planned(planner, previous, point, zones)[:-1]]
+            plan.append((point, True))
+            previous = point
+        return plan
 
 
 class ReturnToStart(GoTo):

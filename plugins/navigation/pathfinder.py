@@ -13,32 +13,100 @@ from typing import Any, Optional
 
 from executive import TILE_CM, Pathfinder, PortError, Setting
 
-from .common import DEFAULT_FIELD_TILES, parse_field_tiles
-from .pathfinding_math import (ORDERS, Point, TileGrid, astar_path, axis_path, block_obstacles,
-                               segmented_path, unreachable_reason)
+from .common import DEFAULT_FIELD_TILES, fmt_point, parse_field_tiles
+from .pathfinding_math import (ORDERS, Point, TileGrid, astar_path, axis_path, block_obstacles, crosses_blocked,
+                               segmented_path, swap_order, unreachable_reason)
+from .zones import Zone, block_zones, parse_zones, path_conflict, zone_at
 
 FIELD_TILES_SETTING = Setting("field_tiles", "list", list(DEFAULT_FIELD_TILES), "tiles",
                               "field size [nx, ny] (targets off it are refused; the A* grid)")
 ORDER_SETTING = Setting("order", "str", "xy", "", "which axis first: xy (x then y) or yx", choices=ORDERS)
+CLEARANCE_SETTING = Setting("clearance_cm", "float", 12.0, "cm", "how far paths keep from the no-go zones "
+                            "(blackboard no_go): half the robot's width (8 cm) plus a margin; a target "
+                            "closer than this to a zone is refused", min=0.0, max=100.0)
 
 
 class _OnField:
-    """What every pathfinder here shares: the field size, from the setting until the mission gives it."""
+    """What every pathfinder here shares: the field size (from the setting until the mission gives
+    it), the no-go zones, and a tile grid with the zones' cells and the obstacles the avoider marked."""
 
     def __init__(self, **settings):
         super().__init__(**settings)
         self._field_tiles = parse_field_tiles(self.settings["field_tiles"])
+        self.no_go: list[Zone] = []
+        self.grid: TileGrid = self._base_grid()
+        self._base_cells = self.grid.blocked
 
     @property
     def field_tiles(self) -> tuple[int, int]:
         return self._field_tiles
 
+    @property
+    def clearance_cm(self) -> float:
+        return self.settings["clearance_cm"]
+
+    def _known(self, grid: TileGrid) -> None:
+        """Block what the planner knows beforehand (A*: its known obstacles)."""
+
+    def _base_grid(self) -> TileGrid:
+        grid = TileGrid(*self.field_tiles, TILE_CM)
+        self._known(grid)
+        block_zones(grid, self.no_go, self.clearance_cm)
+        return grid
+
+    def _rebuild(self) -> None:
+        """A new base grid (field size, zones), keeping the cells detected on the way."""
+        detected = self.grid.blocked - self._base_cells
+        self.grid = self._base_grid()
+        self._base_cells = self.grid.blocked
+        for cell in detected:
+            self.grid.block_cell(*cell)
+
     def set_field(self, field_tiles: tuple[int, int]) -> None:
-        self._field_tiles = tuple(field_tiles)
+        if tuple(field_tiles) != tuple(self.field_tiles):
+            self._field_tiles = tuple(field_tiles)
+            self._rebuild()
+
+    def set_no_go(self, zones) -> None:
+        parsed = parse_zones(zones)
+        if parsed != self.no_go:
+            self.no_go = parsed
+            self._rebuild()
+
+    def reset(self) -> None:
+        self.no_go = []
+        self.grid = self._base_grid()
+        self._base_cells = self.grid.blocked
+
+    def refuse_target(self, target: Point) -> Optional[str]:
+        """Why the target cannot be reached for the zones (None: it can)."""
+        why = zone_at(target, self.no_go, self.clearance_cm)
+        return f"the target {fmt_point(target)} {why}" if why else None
+
+    def clear(self, start: Point, path: list[Point]) -> bool:
+        """Whether the path keeps its clearance from the zones and crosses no detected obstacle."""
+        return (path_conflict(start, path, self.no_go, self.clearance_cm) is None
+                and not crosses_blocked(self.grid, start, path, self._base_cells))
+
+    def grid_path(self, start: Point, target: Point) -> Optional[list[Point]]:
+        """A* on the grid (zones and detected obstacles blocked), or None with last_reason."""
+        why = self.refuse_target(target)
+        if why:
+            self.last_reason = why
+            return None
+        path = astar_path(self.grid, start, target, self.settings.get("allow_diagonal", False),
+                          self.settings.get("turn_cost", 0.01))
+        if path is None:
+            self.last_reason = unreachable_reason(self.grid, target)
+        return path
 
 
 class _AxisOrder(_OnField):
-    """The axis planners: an `order` setting, and the same planner with the other order."""
+    """The axis planners: an `order` setting, and the same planner with the other order.
+
+    The axis path in the planner's order when it is clear of the no-go zones and
+    of the obstacles detected so far; else the other order; else a grid search
+    (A* on the tiles), each leg of which the planner then walks its own way."""
 
     @property
     def order(self) -> str:
@@ -49,22 +117,45 @@ class _AxisOrder(_OnField):
             return self
         other = type(self)(**{**self.settings, "order": order})
         other.set_field(self.field_tiles)
+        other.no_go, other.grid, other._base_cells = self.no_go, self.grid, self._base_cells
         return other
+
+    def axis_plan(self, start: Point, target: Point, order: str) -> list[Point]:
+        raise NotImplementedError
+
+    def plan(self, start: Point, target: Point) -> Optional[list[Point]]:
+        why = self.refuse_target(target)
+        if why:
+            self.last_reason = why
+            return None
+        for order in (self.order, swap_order(self.order)):
+            path = self.axis_plan(start, target, order)
+            if self.clear(start, path):
+                return path
+        path = self.grid_path(start, target)
+        if path is None:
+            return None
+        out: list[Point] = []
+        for a, b in zip([start] + path[:-1], path):
+            out += self.axis_plan(a, b, "xy")
+        return out
 
 
 class AxisPathfinder(_AxisOrder, Pathfinder):
     NAME = "axis"
-    DESCRIPTION = "axis by axis: along x then y (or y then x), one leg per axis (seed design)"
-    SETTINGS = (ORDER_SETTING, FIELD_TILES_SETTING)
+    DESCRIPTION = ("axis by axis: along x then y (or y then x), one leg per axis (seed design); round "
+                   "no-go zones and detected obstacles by the other order or a grid search")
+    SETTINGS = (ORDER_SETTING, FIELD_TILES_SETTING, CLEARANCE_SETTING)
 
-    def plan(self, start: Point, target: Point) -> Optional[list[Point]]:
-        return axis_path(start, target, self.order)
+    def axis_plan(self, start: Point, target: Point, order: str) -> list[Point]:
+        return axis_path(start, target, order)
 
 
 class SegmentedPathfinder(_AxisOrder, Pathfinder):
     NAME = "segmented"
-    DESCRIPTION = "axis by axis with a waypoint at every tile along each axis (seed design, corrected)"
-    SETTINGS = (ORDER_SETTING, FIELD_TILES_SETTING,
+    DESCRIPTION = ("axis by axis with a waypoint at every tile along each axis (seed design, corrected); "
+                   "round no-go zones and detected obstacles by the other order or a grid search")
+    SETTINGS = (ORDER_SETTING, FIELD_TILES_SETTING, CLEARANCE_SETTING,
                 Setting("min_segment_cm", "float", 1.0, "cm",
                         "a last piece shorter than this joins the tile before", min=0.0, max=TILE_CM))
 
@@ -72,8 +163,8 @@ class SegmentedPathfinder(_AxisOrder, Pathfinder):
     def tile_step_cm(self) -> float:
         return TILE_CM
 
-    def plan(self, start: Point, target: Point) -> Optional[list[Point]]:
-        return segmented_path(start, target, TILE_CM, self.order, self.settings["min_segment_cm"])
+    def axis_plan(self, start: Point, target: Point, order: str) -> list[Point]:
+        return segmented_path(start, target, TILE_CM, order, self.settings["min_segment_cm"])
 
 
 class ObstacleList(Setting):
@@ -134,43 +225,26 @@ KNOWN_OBSTACLES_SETTING = ObstacleList(
 
 class AStarPathfinder(_OnField, Pathfinder):
     NAME = "astar"
-    DESCRIPTION = ("A* on the tile grid round the known obstacles and those detected on the way "
-                   "(waypoints at tile centres)")
+    DESCRIPTION = ("A* on the tile grid round the known obstacles, the no-go zones and the obstacles "
+                   "detected on the way (waypoints at tile centres)")
     SETTINGS = (
         FIELD_TILES_SETTING,
         KNOWN_OBSTACLES_SETTING,
         Setting("margin_cm", "float", 0.0, "cm", "grow known obstacles by this before blocking tiles "
                 "(paths run through tile centres, a tile from an obstacle's tile)", min=0.0, max=100.0),
+        CLEARANCE_SETTING,
         Setting("allow_diagonal", "bool", False, "", "8-connected moves (no blocked corner cut)"),
         Setting("turn_cost", "float", 0.01, "tiles",
                 "cost of a change of direction (fewest turns among equals)", min=0.0, max=10.0),
     )
 
     def __init__(self, **settings):
-        super().__init__(**settings)
         # a list from Python may not have been through the setting yet
-        self.known_obstacles = KNOWN_OBSTACLES_SETTING.coerce(self.settings["known_obstacles"])
-        self.grid: TileGrid = self._base_grid()
+        self.known_obstacles = KNOWN_OBSTACLES_SETTING.coerce(settings.get("known_obstacles", []))
+        super().__init__(**settings)
 
-    def _base_grid(self) -> TileGrid:
-        grid = TileGrid(*self.field_tiles, TILE_CM)
+    def _known(self, grid: TileGrid) -> None:
         block_obstacles(grid, self.known_obstacles, self.settings["margin_cm"])
-        return grid
-
-    def set_field(self, field_tiles: tuple[int, int]) -> None:
-        if tuple(field_tiles) == tuple(self.field_tiles):
-            return
-        detected = self.grid.blocked
-        super().set_field(field_tiles)
-        self.grid = self._base_grid()
-        for cell in detected:
-            self.grid.block_cell(*cell)
-
-    def reset(self) -> None:
-        self.grid = self._base_grid()
 
     def plan(self, start: Point, target: Point) -> Optional[list[Point]]:
-        path = astar_path(self.grid, start, target, self.settings["allow_diagonal"], self.settings["turn_cost"])
-        if path is None:
-            self.last_reason = unreachable_reason(self.grid, target)
-        return path
+        return self.grid_path(start, target)

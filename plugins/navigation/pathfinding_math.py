@@ -339,3 +339,36 @@ def block_obstacles(grid: TileGrid, obstacles: list[dict], margin_cm: float) -> 
             grid.block_rect(min(xs), min(ys), max(xs), max(ys), margin_cm)
         else:
             grid.block_circle(cx, cy, body["radius_cm"], margin_cm)
+
+
+def _segment_enters_rect(a: Point, b: Point, x0: float, y0: float, x1: float, y1: float) -> bool:
+    """Whether the segment ab passes through the open rectangle (Liang–Barsky clipping)."""
+    eps = 1e-6
+    x0, y0, x1, y1 = x0 + eps, y0 + eps, x1 - eps, y1 - eps
+    dx, dy = b[0] - a[0], b[1] - a[1]
+    lo, hi = 0.0, 1.0
+    for p, q in ((-dx, a[0] - x0), (dx, x1 - a[0]), (-dy, a[1] - y0), (dy, y1 - a[1])):
+        if p == 0.0:
+            if q < 0.0:
+                return False
+            continue
+        t = q / p
+        if p < 0.0:
+            lo = max(lo, t)
+        else:
+            hi = min(hi, t)
+        if lo > hi:
+            return False
+    return hi - lo > 1e-9 or (dx == 0.0 and dy == 0.0 and x0 < a[0] < x1 and y0 < a[1] < y1)
+
+
+def crosses_blocked(grid: TileGrid, start: Point, path: list[Point], ignore: Iterable[Cell] = ()) -> bool:
+    """Whether the path enters a blocked cell (other than the start's, or those in ignore)."""
+    cells = grid.blocked - set(ignore) - {grid.cell_of(*start)}
+    t = grid.tile_cm
+    previous = start
+    for p in path:
+        if any(_segment_enters_rect(previous, p, i * t, j * t, (i + 1) * t, (j + 1) * t) for i, j in cells):
+            return True
+        previous = p
+    return False

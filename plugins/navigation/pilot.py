@@ -20,7 +20,17 @@ On each leg, once the navigator drives (not while it turns on the spot):
 - more than max_detections obstacles on one trip fails it too (the way
   stays blocked: walled in, or jammed against what it keeps seeing);
 - a pose estimate that does not change for stall_s while the wheels are
-  driven fails it (a motor or odometer fault).
+  driven fails it (a motor or odometer fault);
+- echoes farther than the field's walls allow from the pose estimate
+  (wall_margin_cm, wall_count in a row) mean the robot is not where it
+  believes: something it did not see holds or turns it (recovery.py). The
+  robot backs off, re-localizes on two gridlines, marks the obstacle on the
+  pathfinder's grid and re-plans (recover; at most max_recoveries times),
+  or fails saying so.
+
+Obstacles seen ahead count as in the way up to where the robot stops, not
+the end of the current leg: a segmented path has a waypoint every tile, and
+what stands on the next, collinear legs is in the way all the same.
 """
 from __future__ import annotations
 
@@ -29,13 +39,14 @@ import statistics
 from collections import deque
 from typing import Callable, Optional
 
-from executive import (Leg, Maneuver, Navigator, ObstacleAvoider, Pathfinder, Pilot, Pose, SensorFrame, Setting,
-                       Situation, Status, Trip, UltrasonicFilter)
+from executive import (TILE_CM, Leg, Maneuver, Navigator, ObstacleAvoider, Pathfinder, Pilot, Pose, SensorFrame,
+                       Setting, Situation, Status, Trip, UltrasonicFilter)
 
 from .common import fmt_point
 from .pathfinding_math import Point
+from .recovery import Recovery, WallCheck, release_corrector
 
-LEG, SETTLE, MANEUVER = "leg", "settle", "maneuver"
+LEG, SETTLE, MANEUVER, RECOVER = "leg", "settle", "maneuver", "recover"
 
 
 class EchoFilter:
@@ -86,6 +97,32 @@ def in_the_way(distance_cm: float, remaining_cm: float, threshold_cm: float, sen
     beyond the end of the leg is not in the way.
     """
     return distance_cm < threshold_cm and distance_cm + sensor_offset_cm < remaining_cm + clearance_cm
+
+
+def straight_on_cm(leg_start: Point, plan: list[tuple[Point, bool]], tolerance_deg: float = 1.0) -> float:
+    """How far the robot will drive straight on past the end of the leg it is on.
+
+    plan[0] is the leg's end; the waypoints after it that continue in the
+    leg's direction (within tolerance_deg) add their length, up to the first
+    goal (where the robot stops). A segmented path has a waypoint every
+    tile: an obstacle beyond the leg's end but on the next, collinear legs
+    is in the way all the same.
+    """
+    if not plan or plan[0][1]:
+        return 0.0
+    (ex, ey), _ = plan[0]
+    heading = math.atan2(ex - leg_start[0], ey - leg_start[1])
+    extra, previous = 0.0, (ex, ey)
+    for (x, y), is_goal in plan[1:]:
+        length = math.hypot(x - previous[0], y - previous[1])
+        turn = math.degrees(abs(math.remainder(math.atan2(x - previous[0], y - previous[1]) - heading, math.tau)))
+        if length > 0.0 and turn > tolerance_deg:
+            break
+        extra += length
+        previous = (x, y)
+        if is_goal:
+            break
+    return extra
 
 
 class JamDetector:
@@ -142,9 +179,14 @@ class WatchfulTrip(Trip):
         self.reason = ""
         self.state = LEG
         self.leg: Optional[Leg] = None
+        self.leg_start: Point = (0.0, 0.0)
         self.detections = 0
         self.echo = EchoFilter(self.st["echo_window"], self.st["no_echo_cm"])
         self.jam = JamDetector(self.st["jam_travel_cm"], self.st["jam_band_cm"], self.st["jam_range_cm"])
+        self.walls = WallCheck(self.st["wall_margin_cm"], self.st["wall_count"], pilot.sensor_offset_cm)
+        self.recoveries = 0
+        self._recovery: Optional[Recovery] = None
+        self._bump = ""
         self.travel_cm = 0.0
         self._last_pos: Optional[tuple[float, float]] = None
         self._still_since: Optional[float] = None
@@ -203,6 +245,8 @@ class WatchfulTrip(Trip):
             return self._settle(pose, distance, now)
         if self.state == MANEUVER:
             return self._maneuver_step(pose, raw, now)
+        if self.state == RECOVER:
+            return self._recover_step(pose)
         if self.st["detect_on"] == "glimpse":
             distance = glimpse(self.echo.echoes, self.st["obstacle_cm"], self.st["confirm"])
         return self._leg_step(pose, raw, distance, now)
@@ -214,7 +258,8 @@ class WatchfulTrip(Trip):
                     self.status = Status.SUCCESS
                     return 0.0, 0.0
                 point = self.plan[0][0]
-                self.leg = self.pilot.navigator.leg((pose.x_cm, pose.y_cm), point)
+                self.leg_start = (pose.x_cm, pose.y_cm)
+                self.leg = self.pilot.navigator.leg(self.leg_start, point)
                 self._last_pos = None
             left, right, done = self.leg.step(pose)
             if not done:
@@ -236,12 +281,15 @@ class WatchfulTrip(Trip):
         if self._last_pos is not None:
             self.travel_cm += math.hypot(pose.x_cm - self._last_pos[0], pose.y_cm - self._last_pos[1])
         self._last_pos = (pose.x_cm, pose.y_cm)
-        if self.jam.push(self.travel_cm, raw if self.echo.valid(raw) else None):
+        echo = raw if self.echo.valid(raw) else None
+        if self.jam.push(self.travel_cm, echo):
             self.emit("jammed", echo_cm=self.jam.echo_cm, pose=_pose_list(pose))
             return self._fail(f"jammed at {fmt_point((pose.x_cm, pose.y_cm))}: the pose estimate advanced "
                               f"{self.st['jam_travel_cm']:g} cm but the ultrasonic stayed at "
                               f"{self.jam.echo_cm:g} cm (pushing against something)")
-        remaining = self.leg.remaining_cm(pose)
+        if self.walls.push(pose, echo, self._field_cm()):
+            return self._bumped(pose)
+        remaining = self.leg.remaining_cm(pose) + straight_on_cm(self.leg_start, self.plan)
         if distance is not None and in_the_way(distance, remaining, self.st["obstacle_cm"],
                                                self.pilot.sensor_offset_cm, self.st["clearance_cm"]):
             return self._detected(pose, distance, now)
@@ -281,6 +329,52 @@ class WatchfulTrip(Trip):
                   path=[[round(x, 2), round(y, 2)] for x, y in detour.path])
         self._replace_to_goal(detour.path)
         self.state = LEG
+        return 0.0, 0.0
+
+    def _field_cm(self) -> tuple[float, float]:
+        nx, ny = self.pilot.pathfinder.field_tiles
+        return nx * TILE_CM, ny * TILE_CM
+
+    def _bumped(self, pose: Pose) -> tuple[float, float]:
+        """The ultrasonic reads past the walls: the robot is not where it believes (held or turned by
+        something it did not see). Recover, or fail saying so."""
+        echo, wall = self.walls.last
+        self.recoveries += 1
+        self._bump = (f"collision suspected at {fmt_point((pose.x_cm, pose.y_cm))}: the ultrasonic reads "
+                      f"{echo:g} cm where the wall is {wall:.0f} cm ahead of the pose estimate (held or turned "
+                      "by something the sensor did not see)")
+        self.emit("bumped", pose=_pose_list(pose), echo_cm=echo, wall_cm=round(wall, 1), recovery=self.recoveries)
+        if not self.st["recover"] or self.recoveries > self.st["max_recoveries"]:
+            return self._fail(self._bump + (f"; {self.recoveries - 1} recoveries already" if self.st["recover"]
+                                            else ""))
+        self.state, self.leg = RECOVER, None
+        self._recovery = Recovery(self.pilot.robot, self.pilot.navigator, TILE_CM, backoff_cm=self.st["backoff_cm"])
+        return 0.0, 0.0
+
+    def _recover_step(self, pose: Pose) -> tuple[float, float]:
+        """Back off, re-localize, mark the obstacle, re-plan to the goal."""
+        left, right, done = self._recovery.step()
+        if not done:
+            return left, right
+        rec, pathfinder = self._recovery, self.pilot.pathfinder
+        if rec.error:
+            return self._fail(f"{self._bump}; {rec.error}")
+        if pathfinder.grid is not None:
+            pathfinder.grid.mark_obstacle_ahead(rec.obstacle, rec.ahead_cm + 9.0, radius_cm=10.0,
+                                                cone_half_angle_deg=30.0)
+        pose = self.pilot.robot.pose
+        path = pathfinder.plan((pose.x_cm, pose.y_cm), self.goal)
+        if path is None:
+            return self._fail(f"{self._bump}; after re-localizing, no way on to {fmt_point(self.goal)}: "
+                              f"{pathfinder.last_reason}")
+        self.emit("recovered", pose=_pose_list(pose), obstacle_from=_pose_list(rec.obstacle),
+                  path=[[round(x, 2), round(y, 2)] for x, y in path])
+        self._replace_to_goal(path)
+        self.state = LEG
+        self.jam.reset()
+        self.walls.reset()
+        self.echo.clear()
+        self._still_since = None
         return 0.0, 0.0
 
     def _maneuver_step(self, pose: Pose, raw, now) -> tuple[float, float]:
@@ -330,6 +424,15 @@ class WatchfulPilot(Pilot):
         Setting("jam_range_cm", "float", 28.0, "cm", "only echoes closer than this can mean jammed: a face "
                 "parallel to the path reads a steady p / sin(cone half-angle), under 28 cm only when it is "
                 "closer than 7.2 cm to the centre line, i.e. rubbing the body", min=1.0, max=255.0),
+        Setting("wall_margin_cm", "float", 8.0, "cm", "an echo this much farther than the wall straight ahead "
+                "of the pose estimate means the robot is not where it believes (a collision the cone did not "
+                "see); 0 turns the check off", min=0.0, max=100.0),
+        Setting("wall_count", "int", 3, "echoes", "such echoes in a row that make a collision", min=1, max=50),
+        Setting("recover", "bool", True, "", "after a collision: back off, re-localize on the gridlines (colour "
+                "sensors), mark the obstacle, re-plan; false: fail the trip"),
+        Setting("max_recoveries", "int", 2, "", "recoveries per trip before it fails", min=0, max=20),
+        Setting("backoff_cm", "float", 10.0, "cm", "how far the robot backs off after a collision",
+                min=0.0, max=100.0),
         Setting("stall_s", "float", 3.0, "s", "fail when the estimate has not changed this long while driving",
                 min=0.1),
         Setting("maneuver_timeout_s", "float", 60.0, "s", "a detour manoeuvre (wall following) must end by then",
@@ -363,5 +466,6 @@ class WatchfulPilot(Pilot):
         return mine
 
     def trip(self, plan: list[tuple[Point, bool]], avoid: bool = True) -> WatchfulTrip:
+        release_corrector(self.robot)   # a trip dropped while it recovered left the corrector paused
         emit = self.robot.event if self.robot is not None else (lambda kind, **data: None)
         return WatchfulTrip(self, plan, avoid, emit)

@@ -1,8 +1,11 @@
 """The crossbow's shot sequence on a model motor, and fire against the simulator."""
+
 import pytest
 
 from executive import BallLauncher, wrap180
 from plugins.launcher.ball_launcher import Crossbow, CrossbowMagazine, MagazineEmpty
+
+T = 30.48
 
 DT = 0.04
 
@@ -165,9 +168,19 @@ def test_fire_at_a_target_aims_first(run_behaviour, range_field):
     assert abs(wrap180(shot["heading"] - 30.0)) < 1.0
 
 
-def test_firing_from_beyond_the_range_warns_in_the_trace_and_on_stderr(run_behaviour, range_field, capfd):
+def test_firing_from_beyond_the_range_is_refused_with_the_reason(run_behaviour, range_field):
     # a target 240 cm north of the robot; the crossbow's range is 150 cm
     r = run_behaviour("fire: {count: 1, target: [6, 11.87]}", field=range_field, max_ticks=2000)
+    assert r.status == "FAILURE" and r.stats["shots"] == 0
+    assert ("'fire' failed: the target is 240 cm away, beyond the launcher's range of 150 cm (+5 cm): not "
+            "firing (allow_out_of_range: true fires anyway)") in r.reason, r.reason
+    assert r.robot.commands["m1"] == 0.0 and r.robot.commands["m2"] == 0.0
+
+
+def test_firing_from_beyond_the_range_when_the_mission_allows_it_warns(run_behaviour, range_field, capfd):
+    r = run_behaviour("fire: {count: 1, target: [6, 11.87], allow_out_of_range: true}", field=range_field,
+                      max_ticks=2000)
+    assert r.status == "SUCCESS" and r.stats["shots"] == 1
     warning = next(e for e in r.events if e.get("kind") == "warning")
     assert warning["node"] == "fire" and warning["range_cm"] == 150.0
     assert abs(warning["distance_cm"] - 240.0) < 3.0
@@ -198,3 +211,42 @@ def test_fire_refuses_a_blackboard_balls_that_is_no_ball_count(run_behaviour, ra
     assert r.status == "FAILURE"
     assert "blackboard 'balls' is not a ball count" in r.reason and needle in r.reason
     assert r.stats["shots"] == 0
+
+
+# --- the launch point ---------------------------------------------------------------------------
+
+def test_a_launch_point_is_derived_when_none_is_given(run_behaviour, range_field):
+    # no launch point on the blackboard: a gridline crossing about 150 cm from the target [9.5, 9.5]
+    r = run_behaviour('choose_launch_point: {target: [9.5, 9.5]}', blackboard={"launch_point": None},
+                      field=range_field, max_ticks=10)
+    assert r.status == "SUCCESS", r.reason
+    x, y = r.blackboard["launch_point"]
+    assert x == int(x) and y == int(y) and 1 <= x <= 11 and 1 <= y <= 11
+    assert [x, y] == [6.0, 6.0]             # 150.9 cm from the target: the best crossing
+    event = next(e for e in r.events if e.get("kind") == "launch_point")
+    assert event["derived"] and event["point"] == [x, y] and abs(event["distance_cm"] - 150.0) < 1.0
+
+
+def test_a_given_launch_point_is_kept(run_behaviour, range_field):
+    r = run_behaviour('choose_launch_point: {target: [9.5, 9.5]}', blackboard={"launch_point": [9.5, 4.58]},
+                      field=range_field, max_ticks=10)
+    assert r.status == "SUCCESS" and r.blackboard["launch_point"] == [9.5, 4.58]
+    assert not next(e for e in r.events if e.get("kind") == "launch_point")["derived"]
+
+
+def test_the_derived_launch_point_keeps_out_of_the_no_go_zones(run_behaviour, range_field):
+    zone = {"circle": {"center": [6 * T, 6 * T], "radius_cm": 20}}    # over the best crossing
+    r = run_behaviour('choose_launch_point: {target: [9.5, 9.5]}',
+                      blackboard={"launch_point": None, "no_go": [zone]}, field=range_field, max_ticks=10)
+    assert r.status == "SUCCESS", r.reason
+    # the next best crossings are 144.6 cm away; of those, the nearest the robot (at [6, 4])
+    assert r.blackboard["launch_point"] == [8.0, 5.0]
+
+
+def test_no_crossing_within_range_is_refused_with_the_reason(run_behaviour, range_field):
+    # a 4 x 4 field: no crossing is 150 cm from anything on it
+    r = run_behaviour('choose_launch_point: {target: [2, 2], field_tiles: [4, 4]}', blackboard={"launch_point": None},
+                      field=range_field, max_ticks=10)
+    assert r.status == "FAILURE"
+    assert ("no free gridline crossing of the 4 x 4 tile field is within 10 cm of the launcher's range "
+            "(150 cm) of the target [2.00, 2.00] tiles") in r.reason, r.reason

@@ -62,3 +62,16 @@ def test_aiming_then_shooting_hits_the_target():
         theta = aim_heading(x, y, tx, ty)
         lx, ly = advance(x, y, theta, math.hypot(tx - x, ty - y))
         assert (lx, ly) == pytest.approx((tx, ty))
+
+
+def test_launch_crossings_best_first():
+    from plugins.launcher.launcher_math import launch_crossings
+    t = 30.48
+    points = launch_crossings((9.5 * t, 9.5 * t), 150.0, (12, 12), t, 6.0, robot_cm=(6 * t, 4 * t))
+    assert points[0] == (6, 6)                               # 150.9 cm
+    assert points[1:5] == [(8, 5), (5, 8), (11, 5), (5, 11)]  # 144.6 cm each, the nearest the robot first
+    assert all(1 <= i <= 11 and 1 <= j <= 11 for i, j in points)
+    assert launch_crossings((2 * t, 2 * t), 150.0, (4, 4), t, 10.0) == []
+    # beyond the range: refused
+    from plugins.launcher.launcher_math import beyond_range
+    assert beyond_range(156.0, 150.0, 5.0) and not beyond_range(155.0, 150.0, 5.0)

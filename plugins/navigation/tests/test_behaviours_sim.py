@@ -1,4 +1,5 @@
 """go_to / follow_path / face / return_to_start against the simulator."""
+import json
 import math
 import statistics
 
@@ -78,6 +79,56 @@ def test_go_to_round_an_obstacle_with_each_avoider(scene, avoider, pathfinder):
     assert len(events(r, "obstacle")) >= 1 and len(events(r, "detour")) >= 1
     assert miss_cm(r.pose_est, (10, 4.5)) < 0.5
     assert miss_cm(r.pose_true, (10, 4.5)) < 5.0
+
+
+def test_an_obstacle_beside_a_segmented_path_is_seen_on_the_legs_before_it(scene):
+    # a cylinder whose edge is 6.8 cm from the path (the body is 16 cm wide): the cone's edge sees
+    # it about 30 cm ahead, a tile before the leg it stands on; it is in the way all the same
+    beside = {"cylinder": {"center": [5.5, 2.5 + 14.8 / 30.48], "radius_cm": 8}}
+    r = scene("go_to: {target: [10, 4.5]}", start=(1.0, 2.5, 90.0), obstacles=[beside])
+    assert r.status == "SUCCESS", r.reason
+    assert r.stats["collisions"] == 0
+    assert len(events(r, "obstacle")) >= 1 and len(events(r, "detour")) >= 1
+    assert miss_cm(r.pose_true, (10, 4.5)) < 5.0
+
+
+def true_path(tmp_path):
+    """The true poses [x, y, θ] of a scene's runs, from their traces."""
+    return [t["true"] for f in sorted(tmp_path.glob("run_*/*.trace.jsonl"))
+            for t in map(json.loads, f.read_text().splitlines()) if t.get("type") == "tick" and "true" in t]
+
+
+NO_GO_ON_ROW = {"circle": {"center": [5.5 * 30.48, 2.5 * 30.48], "radius_cm": 10}}
+
+
+@pytest.mark.parametrize("node", ["go_to: {target: [10, 2.5]}", "follow_path: {points: [[10, 2.5]]}",
+                                  "go_to: {target: [10, 2.5], path: astar}"])
+def test_travel_keeps_clear_of_the_no_go_zones_on_the_blackboard(scene, tmp_path, node):
+    # nothing on the floor: the zone is what a fence upload or the mission forbids
+    r = scene(node, start=(1.0, 2.5, 90.0), blackboard={"no_go": [NO_GO_ON_ROW]})
+    assert r.status == "SUCCESS", r.reason
+    assert miss_cm(r.pose_true, (10, 2.5)) < 3.0
+    (cx, cy), radius = NO_GO_ON_ROW["circle"]["center"], NO_GO_ON_ROW["circle"]["radius_cm"]
+    closest = min(math.hypot(x - cx, y - cy) - radius for x, y, _ in true_path(tmp_path))
+    assert closest > 8.0           # the body (16 cm wide) never enters the zone
+
+
+@pytest.mark.parametrize("node, bb, needle", [
+    ("go_to: {target: [5.5, 2.5]}", {"no_go": [NO_GO_ON_ROW]},
+     "no path to [5.50, 2.50] tiles (167.6, 76.2 cm): the target [5.50, 2.50] tiles (167.6, 76.2 cm) is inside "
+     "no-go zone 0 (circle at (167.6, 76.2) cm, radius 10 cm)"),
+    ("go_to: {target: [5.5, 2.5], path: direct}", {"no_go": [NO_GO_ON_ROW]}, "is inside no-go zone 0"),
+    ("go_to: {target: [10, 2.5], path: direct}", {"no_go": [NO_GO_ON_ROW]},
+     "the straight line to [10.00, 2.50] tiles (304.8, 76.2 cm) runs within 8 cm of no-go zone 0"),
+    ("follow_path: {points: [[3, 3], [5.5, 2.5]]}", {"no_go": [NO_GO_ON_ROW]}, "points[1] [5.50, 2.50] tiles"),
+    ("go_to: {target: [10, 2.5]}", {"no_go": [{"circle": {"center": [1, 2]}}]},
+     "blackboard 'no_go'[0].circle needs exactly 'center' and 'radius_cm'"),
+    ("return_to_start: {corner: 0}", {"no_go": "here"}, "blackboard 'no_go' must be a list of zones"),
+])
+def test_a_target_in_a_no_go_zone_or_a_bad_zone_is_refused_at_once(scene, node, bb, needle):
+    r = scene(node, start=(1.0, 2.5, 90.0), blackboard=bb)
+    assert r.status == "FAILURE" and needle in r.reason, r.reason
+    assert r.sim_time_s < 0.5 and r.travel_cm() < 0.5
 
 
 def test_swap_axes_on_the_last_axis_fails_with_the_reason(scene):

@@ -13,7 +13,7 @@ from plugins.navigation.obstacle_avoider import (AStarAvoider, SwapAxesAvoider, 
                                                  travelled_axis_order)
 from plugins.navigation.pathfinder import AStarPathfinder, AxisPathfinder, SegmentedPathfinder
 from plugins.navigation.pathfinding_math import box_corners_cm
-from plugins.navigation.pilot import EchoFilter, JamDetector, WatchfulPilot, glimpse, in_the_way
+from plugins.navigation.pilot import EchoFilter, JamDetector, WatchfulPilot, glimpse, in_the_way, straight_on_cm
 from plugins.navigation.tests.rangefinder import reading
 from plugins.navigation.tests.unicycle import step
 
@@ -118,10 +118,11 @@ def test_with_order_gives_the_planner_with_the_other_axis_first():
     assert isinstance(other, SegmentedPathfinder) and other.order == "yx"
     assert other.settings["min_segment_cm"] == 5.0 and other.field_tiles == (8, 6)
     assert other.plan((0.0, 0.0), (T, T)) == [(0.0, T), (T, T)]
-    # A* has no axis order: the same planner; the axis planners make no grid
+    # A* has no axis order: the same planner; the axis planners keep a grid too (no-go zones and
+    # detected obstacles), shared with the planner of the other order
     astar = AStarPathfinder()
     assert astar.order is None and astar.with_order("yx") is astar and astar.tile_step_cm is None
-    assert seg.grid is None and seg.tile_step_cm == T and AxisPathfinder().tile_step_cm is None
+    assert other.grid is seg.grid and seg.tile_step_cm == T and AxisPathfinder().tile_step_cm is None
 
 
 def test_astar_blocks_the_known_obstacles():
@@ -221,6 +222,19 @@ def test_in_the_way(distance, remaining, expected):
                       clearance_cm=12.0) is expected
 
 
+def test_straight_on_counts_the_collinear_legs_up_to_the_first_goal():
+    # a segmented path: a waypoint per tile, then a turn
+    plan = [((30.0, 0.0), False), ((60.0, 0.0), False), ((75.0, 0.0), False), ((75.0, 30.0), True)]
+    assert straight_on_cm((0.0, 0.0), plan) == pytest.approx(45.0)
+    assert straight_on_cm((0.0, 0.0), [((30.0, 0.0), False), ((60.0, 0.0), True), ((90.0, 0.0), True)]) == 30.0
+    assert straight_on_cm((0.0, 0.0), [((30.0, 0.0), True), ((60.0, 0.0), True)]) == 0.0   # stops at a goal
+    assert straight_on_cm((0.0, 0.0), [((30.0, 0.0), False), ((30.0, 30.0), True)]) == 0.0  # turns
+    assert straight_on_cm((0.0, 0.0), [((30.0, 0.0), False), ((0.0, 0.0), True)]) == 0.0    # turns back
+    assert straight_on_cm((0.0, 0.0), []) == 0.0
+    # heading north (0°), a hair off the line still counts
+    assert straight_on_cm((5.0, 0.0), [((5.0, 30.0), False), ((5.1, 60.0), True)]) == pytest.approx(30.0, abs=0.01)
+
+
 def test_jam_detector():
     jam = JamDetector(travel_cm=15.0, band_cm=2.0, range_cm=30.0)
     # approaching an obstacle: the echo shrinks with the travel, never a jam
@@ -268,10 +282,13 @@ def test_astar_detour_remembers_the_obstacle_on_the_pathfinders_map():
     # the echo 12 cm ahead of a sensor 8 cm ahead of (1, 0)'s centre: a disc in tile (1, 1)
     assert (1, 1) in pf.grid.blocked
     assert detour.path[-1] == goal and all(pf.grid.cell_of(*p) != (1, 1) for p in detour.path)
-    # a pathfinder without a map: the avoider keeps its own
+    # the axis planners keep the obstacle on their grid too, and plan round it next time
     seg = SegmentedPathfinder(field_tiles=[6, 6])
     av.detour(situation(pose, goal, distance=12.0, pathfinder=seg))
-    assert (1, 1) in av.grid.blocked
+    assert (1, 1) in seg.grid.blocked and av.grid is None
+    path = seg.plan(pose_xy := (pose.x_cm, pose.y_cm), goal)
+    assert path[-1] == goal and all(seg.grid.cell_of(*p) != (1, 1) for p in path)
+    assert seg.clear(pose_xy, path) and not seg.clear(pose_xy, [goal])
 
 
 def test_wall_follow_detour_is_a_manoeuvre():

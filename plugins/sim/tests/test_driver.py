@@ -113,7 +113,7 @@ def test_a_small_path_gets_a_zoomed_inset(tmp_path, monkeypatch):
     from plugins.sim.field import load_field
     from plugins.sim.tests.helpers import FIELDS
 
-    field = load_field(str(FIELDS / "default.yaml"))
+    field = load_field(str(FIELDS / "clear.yaml"))   # the default field less its cylinder on the bottom row
     rows = [[0.1 * k, 15 + 0.2 * k, 15 + 0.1 * k, 10.0 * k] for k in range(40)]
     drawn = []
     real_inset = plot._inset_place

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+import os
 
 import numpy as np
 import pytest
@@ -33,11 +34,12 @@ def test_shipped_fields_are_valid():
     for k, name in enumerate(["default.yaml", "corner1.yaml", "corner2.yaml", "corner3.yaml"]):
         f = load_field(str(FIELDS / name))
         assert f.start_corner == k and f.size_tiles == (12, 12) and f.start_random
-        assert len(f.obstacles) == 2 and len(f.targets) == 1
+        # default.yaml: a third obstacle, on the competition's path (clear.yaml is the field without it)
+        assert len(f.obstacles) == (3 if name == "default.yaml" else 2) and len(f.targets) == 1
 
 
 def test_default_obstacles_keep_off_the_corner_tiles_and_the_corner_lines():
-    f = load_field(str(FIELDS / "default.yaml"))
+    f = load_field(str(FIELDS / "clear.yaml"))    # default.yaml less the cylinder on the competition's path
     centres = [(0.5 * T, 0.5 * T), (11.5 * T, 0.5 * T), (11.5 * T, 11.5 * T), (0.5 * T, 11.5 * T)]
     for ob in f.obstacles:
         x0, y0, x1, y1 = ob.extent_cm()
@@ -204,3 +206,15 @@ def test_start_error_is_gaussian_and_keeps_clear_of_the_walls(tmp_path):
     assert min(min(p.x_cm, p.y_cm) for p in poses) >= 12.5
     g = load_field(write(tmp_path, "field:\n  start: {pose: [2, 3, 90], error_cm: 0}\n"))
     assert draw_start_pose(g, rng) == Pose(2 * T, 3 * T, 90.0)
+
+
+def test_a_field_file_is_parsed_once_while_it_does_not_change(tmp_path):
+    # every run (every sweep trial) loads its field: a file already checked is not parsed again
+    path = tmp_path / "f.yaml"
+    path.write_text("field:\n  size_tiles: [8, 8]\n")
+    first = load_field(str(path))
+    assert load_field(str(path)) is first
+    path.write_text("field:\n  size_tiles: [9, 8]\n")
+    os.utime(path, ns=(1, 1))
+    changed = load_field(str(path))
+    assert changed is not first and changed.size_tiles == (9, 8)

@@ -56,7 +56,7 @@ def test_sim_on_a_fixed_start_field_reports_a_small_final_error(tmp_path, capsys
 
 
 def test_layout_is_plain_data_in_cm():
-    d = started(field=str(FIELDS / "default.yaml"))
+    d = started(field=str(FIELDS / "clear.yaml"))   # a box and a cylinder (default.yaml has one more)
     lay = d.layout()
     assert json.loads(json.dumps(lay)) == lay                     # plain JSON data
     assert lay["size_cm"] == [pytest.approx(12 * T)] * 2 and lay["tile_cm"] == pytest.approx(T)
@@ -75,5 +75,5 @@ def test_layout_is_plain_data_in_cm():
 
 def test_the_trace_keeps_its_world_block():
     # the layout travels beside the stats, not in them: the trace's end line is unchanged
-    d = started(field=str(FIELDS / "default.yaml"))
+    d = started(field=str(FIELDS / "clear.yaml"))
     assert d.stats()["world"] == {"start_corner": 0, "obstacles": 2, "target": [9.5, 9.5], "launch_point": None}
