@@ -72,9 +72,10 @@ def test_a_lost_robot_is_not_a_success(tmp_path):
     s, _ = sweep(tmp_path, "--jobs", "1", "--max-error-cm", "5")
     assert all(r["tree_success"] for r in s["records"])
     assert s["successes"] == 0
-    assert all(r["reason"].startswith("tree succeeded but the estimate ended") for r in s["records"])
+    assert all(r["reason"].startswith("mission complete, but objectives not met: pose_error: the estimate ended")
+               for r in s["records"])
     s, _ = sweep(tmp_path, "--jobs", "1", "--max-error-cm", "10000", "--min-hits", "1")
-    assert s["successes"] == 0 and "0 hit(s) of 0 shot(s) (< 1)" in s["records"][0]["reason"]
+    assert s["successes"] == 0 and "hits: 0 hit(s) of 0 shot(s), required at least 1" in s["records"][0]["reason"]
 
 
 def test_an_interrupted_sweep_keeps_the_finished_trials(tmp_path, monkeypatch, capsys):

@@ -6,9 +6,9 @@ def feedback_by_tick(lines):
     return [(line["tick"], line.get("feedback")) for line in lines if line["type"] == "tick"]
 
 
-def test_the_trace_is_version_3(tmp_path):
+def test_the_trace_is_version_4(tmp_path):
     _, lines, _ = run(tmp_path, "root: success\n")
-    assert lines[0]["type"] == "start" and lines[0]["version"] == 3
+    assert lines[0]["type"] == "start" and lines[0]["version"] == 4
 
 
 def test_a_message_is_written_when_it_changes_and_only_then(tmp_path):

@@ -5,7 +5,9 @@ import { el, num, short } from "./util.js";
 /** Mission, seed, status, reason, time, errors, shots and hits (from the end line when there is one). */
 export function renderSummary(host, trace, live) {
   const s = trace.start || {}, end = trace.end;
-  const status = end ? end.status : trace.start ? "RUNNING" : "WAITING";
+  // a tree that succeeded with an objective missed is a failed run (trace format 4: end.success)
+  const status = end ? (end.status === "SUCCESS" && end.success === false ? "FAILURE" : end.status)
+    : trace.start ? "RUNNING" : "WAITING";
   const stats = (end && end.stats) || {};
   const lastT = trace.ticks ? trace.t[trace.ticks - 1] : 0;
   const facts = [
@@ -22,6 +24,11 @@ export function renderSummary(host, trace, live) {
   }
   const errors = end && Array.isArray(end.errors) ? end.errors : [];
   facts.push(["errors", errors.length ? errors.join("; ") : "none"]);
+  const objectives = end && Array.isArray(end.objectives) ? end.objectives : [];
+  if (objectives.length) {
+    const mark = (o) => (o.met === true ? "met" : o.met === false ? "NOT MET" : "unknown");
+    facts.push(["objectives", objectives.map((o) => `${o.name} ${mark(o)}`).join(" · ")]);
+  }
   host.querySelector("#s-mission").textContent = s.mission || "…";
   const pill = host.querySelector("#s-status");
   pill.textContent = status;
@@ -88,6 +95,8 @@ const DESCRIBE = {
   launcher: (r) => `${r.action}${r.balls_left != null ? ` · ${r.balls_left} left` : ""}`,
   fired: (r) => `ball ${r.ball} · ${r.balls_left} left`,
   estop: (r) => r.reason ?? "",
+  time_limit: (r) => `${num(r.limit_s, 0)} s ran out${r.running ? ` · stopped ${r.running}` : ""}` +
+                     (r.fallback ? ` · then ${r.fallback}` : ""),
   blackboard: (r) => `${Object.keys(r.values || {}).length} initial values`,
   field: (r) => (Array.isArray(r.size_cm) ? `${num(r.size_cm[0], 0)} × ${num(r.size_cm[1], 0)} cm, ${(r.obstacles || []).length} obstacles` : ""),
 };
