@@ -18,11 +18,12 @@ ticks) and the work of each cycle before the clock's sleep. The ticks until 1 s
 after both clients show the run (at least WARMUP_S) are left out, of both runs alike:
 the same part of the mission. Targets (issue 12): tick
 period p99 within the period's tolerance (PERIOD_TOL) and no more than 5 % above the
-run without the monitor. Prints a table, then one JSON line:
+run without the monitor. The loop runs as `istallion` runs it: at SCHED_FIFO where the OS allows it
+(control.realtime_priority, default 10; `--priority 0` for normal scheduling). Prints a table, then one JSON line:
 {"p99_ms_with", "p99_ms_without", "ratio", "period_ms", "p50_ms_with", "p50_ms_without",
  "max_ms_with", "max_ms_without", "busy_p99_ms_with", "busy_p99_ms_without",
  "overruns_with", "overruns_without", "ticks_with", "ticks_without", "clients",
- "pages_followed", "within_targets"}.
+ "pages_followed", "scheduling", "within_targets"}.
 
     .venv/bin/python benchmarks/monitor_overhead.py [--seconds S]   (default 40)
 """
@@ -160,7 +161,8 @@ def timed_runner():
     return TimedRunner
 
 
-def run(tmp: str, name: str, seconds: float, monitor: bool, use_browser: bool, skip_s: float) -> dict:
+def run(tmp: str, name: str, seconds: float, monitor: bool, use_browser: bool, skip_s: float,
+        priority: int | None = None) -> dict:
     """One run; the ticks of its first `skip_s` seconds (or until the clients are ready + 1 s) left out."""
     from executive.config import load_robot_config
     from executive.mission import load_mission
@@ -170,7 +172,8 @@ def run(tmp: str, name: str, seconds: float, monitor: bool, use_browser: bool, s
     robot_path = os.path.join(tmp, "robot.yaml")
     with open(robot_path, "w", encoding="utf-8") as fh:
         fh.write(f"include: {os.path.join(ROOT, 'missions', 'robots', 'sim.yaml')}\n"
-                 "control: {period_s: 0.02, tick_hz: 50}\n")
+                 "control: {period_s: 0.02, tick_hz: 50"
+                 + (f", realtime_priority: {priority}" if priority is not None else "") + "}\n")
     config = load_robot_config(robot_path, registry)
     trace = os.path.join(tmp, f"trace_{name}.jsonl")
     runner = timed_runner()(load_mission(os.path.join(ROOT, "missions", "competition.yaml"), registry),
@@ -200,7 +203,7 @@ def run(tmp: str, name: str, seconds: float, monitor: bool, use_browser: bool, s
     if "clients_ready_s" in info:  # measured once both clients follow the run
         ready_perf = t_start + info["clients_ready_s"] - wall_minus_perf
         skip_s = max(skip_s, ready_perf + 1.0 - runner.tick_times[0])
-    return {"name": name, "period_ms": period * 1000, "overruns": result.overruns,
+    return {"name": name, "period_ms": period * 1000, "overruns": result.overruns, "scheduling": result.scheduling,
             "status": f"{result.status}: {result.reason}",
             "skip_s": skip_s,
             **figures(runner.tick_times, runner.busy, runner.tick_times[0] + skip_s), **info}
@@ -248,6 +251,8 @@ def figures(ticks: list, busy: list, t_from: float) -> dict:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seconds", type=float, default=40.0, help="of the competition per run (default 40)")
+    ap.add_argument("--priority", type=int, metavar="N", help="the control loop's control.realtime_priority "
+                    "(default the robot config's, 10; 0: normal scheduling, to see what it buys)")
     args = ap.parse_args()
     if args.seconds < 15:
         ap.error(f"--seconds must be at least 15 (the browsers take a few seconds to open), got {args.seconds:g}")
@@ -256,8 +261,8 @@ def main() -> int:
         print("no chromium or Playwright: two SSE clients (aiohttp) stand for the browsers", file=sys.stderr)
     with tempfile.TemporaryDirectory() as tmp:
         # with first: the run without then leaves out as many seconds (the same part of the mission)
-        with_ = run(tmp, "with", args.seconds, True, use_browser, WARMUP_S)
-        without = run(tmp, "without", args.seconds, False, use_browser, with_["skip_s"])
+        with_ = run(tmp, "with", args.seconds, True, use_browser, WARMUP_S, args.priority)
+        without = run(tmp, "without", args.seconds, False, use_browser, with_["skip_s"], args.priority)
     report(without, with_)
     ratio = with_["p99_ms"] / without["p99_ms"]
     ok = with_["p99_ms"] <= with_["period_ms"] * PERIOD_TOL and ratio <= RATIO_MAX
@@ -270,6 +275,7 @@ def main() -> int:
                       "overruns_with": with_["overruns"], "overruns_without": without["overruns"],
                       "ticks_with": with_["ticks"], "ticks_without": without["ticks"],
                       "clients": with_["clients"], "pages_followed": with_.get("pages_followed"),
+                      "scheduling": with_["scheduling"],
                       "within_targets": ok}))
     return 0 if ok else 1
 
@@ -282,6 +288,7 @@ def report(without: dict, with_: dict) -> None:
               f"{r['busy_p50_ms']:>10.2f}{r['busy_p99_ms']:>10.2f}{r['overruns']:>10}  {r['clients']}")
     print(f"tick period: the gap between ticks (target {with_['period_ms']:.0f} ms); busy: a cycle's work before "
           f"the clock's sleep; the first {with_['skip_s']:.1f} s left out (the browsers open the page)")
+    print(f"the control loop ran at: {with_['scheduling']} (control.realtime_priority)")
     print(f"run ended: {with_['status']}; clients ready {with_.get('clients_ready_s', '?')} s after the start, "
           f"followed the run: {with_.get('pages_followed')} (ticks shown last: "
           f"{with_.get('last_ticks_shown', with_.get('sse_records'))})")

@@ -15,11 +15,13 @@ from dataclasses import dataclass
 
 from .config import TOP_KEYS as ROBOT_KEYS, RobotConfig, load_robot_config
 from .errors import EXIT_BAD_INPUT, EXIT_OK, IStallionError, SourceError, SourceErrors
+from .faults import check_nodes, load_faults
 from .includes import REPO, SHIPPED, resolve_include, shipped
 from .instructions import ITEMS_KEY, TOP_KEYS as INSTRUCTION_KEYS, Instructions, load_instructions
 from .mission import TOP_KEYS as MISSION_KEYS, Mission, load_mission, sorted_errors
 from .ports import PortError, Ref
 from .roles import SimulatedDriver
+from .substitute import apply_rules, load_rules, mission_node_names
 from .yamlsrc import Where, load_file, read_text, where_key
 
 DEFAULT_ROBOT = os.path.join("missions", "robots", "sim.yaml")
@@ -58,7 +60,10 @@ def file_kinds(registry) -> dict[str, FileKind]:
     kinds = {"mission": FileKind("mission", MISSION_KEYS, "mission", "a mission file", "root"),
              "robot": FileKind("robot", ROBOT_KEYS, "robot config", "a robot config", "modules"),
              "instructions": FileKind("instructions", INSTRUCTION_KEYS, "instructions", "an instructions file",
-                                      "parameters, items")}
+                                      "parameters, items"),
+             "substitutions": FileKind("substitutions", ("substitutions", "description"), "substitution rules",
+                                       "a substitution rules file", "substitutions"),
+             "faults": FileKind("faults", ("faults", "description"), "faults", "a faults file", "faults")}
     for k in registry.config_kinds.values():
         kinds[k.name] = FileKind(k.name, (k.top_key, "description"), k.name, f"a {k.name} file", k.top_key,
                                  tuple(k.keys))
@@ -168,6 +173,10 @@ def _load_kind(path: str, doc, kind: str, registry):
         return load_robot_config(path, registry)
     if kind == "instructions":
         return load_instructions(path)
+    if kind == "substitutions":
+        return load_rules(path, registry)
+    if kind == "faults":
+        return load_faults(path)
     if kind not in registry.config_kinds:
         raise IStallionError(f"no installed plugin checks {kind} files")
     ck = registry.config_kinds[kind]
@@ -218,21 +227,36 @@ class RunFiles:
     config: RobotConfig
     instructions: Instructions | None = None
     field: str | None = None  # the field file's path
+    faults: list | None = None  # the faults file's faults (executive/faults.py)
 
 
 def load_run_files(mission: str, robot: str, registry, *, instructions: str | None = None,
-                   field: str | None = None) -> RunFiles:
-    """Load a run's files, each as its kind; raises SourceErrors with every problem of all of them."""
+                   field: str | None = None, substitute: str | None = None, faults: str | None = None) -> RunFiles:
+    """Load a run's files, each as its kind, the substitution rules applied to the mission;
+    raises SourceErrors with every problem of all of them."""
     errors, loaded = [], {}
     for key, path, kind, given_as in (("mission", mission, "mission", "the mission"),
                                       ("config", robot, "robot", "--robot"),
                                       ("field", field, "field", "--field"),
-                                      ("instructions", instructions, "instructions", "--instructions")):
+                                      ("instructions", instructions, "instructions", "--instructions"),
+                                      ("rules", substitute, "substitutions", "--substitute"),
+                                      ("faults", faults, "faults", "--faults")):
         if path is None:
             loaded[key] = None
             continue
         try:
             loaded[key] = load_as(path, kind, given_as, registry)
+        except SourceErrors as exc:
+            errors.extend(exc.errors)
+    rules = loaded.pop("rules", None)
+    if rules is not None and loaded.get("mission") is not None:
+        try:
+            loaded["mission"] = apply_rules(loaded["mission"], rules, registry, substitute)
+        except SourceErrors as exc:
+            errors.extend(exc.errors)
+    if loaded.get("faults") and loaded.get("mission") is not None:
+        try:
+            check_nodes(loaded["faults"], mission_node_names(loaded["mission"]), faults)
         except SourceErrors as exc:
             errors.extend(exc.errors)
     if errors:
@@ -418,10 +442,12 @@ def validate_options(v, registry) -> None:
                                    f"before it starts (default {DEFAULT_ROBOT} with --field or --instructions)")
     v.add_argument("--field", help="... on this simulator field")
     v.add_argument("--instructions", help="... with these instructions (parameters, items)")
+    v.add_argument("--substitute", metavar="RULES", help="... with these substitution rules applied")
+    v.add_argument("--faults", metavar="FAULTS", help="... with these faults (a node they start at must exist)")
 
 
 def cmd_validate(args, registry) -> int:
-    if args.robot or args.field or args.instructions:
+    if args.robot or args.field or args.instructions or args.substitute or args.faults:
         return _validate_runs(args, registry)
     bad = sum(_report(path, check_file(path, registry, args.kind), args.quiet) for path in args.files)
     return EXIT_BAD_INPUT if bad else EXIT_OK
@@ -443,12 +469,14 @@ def _report(path: str, errors, quiet: bool, seen: set | None = None) -> bool:
 def _validate_runs(args, registry) -> int:
     """Each FILE is a mission, checked with the robot, field and instructions given."""
     if args.kind not in (None, "mission"):
-        raise IStallionError(f"--kind {args.kind}: --robot, --field and --instructions check missions")
+        raise IStallionError(f"--kind {args.kind}: --robot, --field, --instructions, --substitute and "
+                             "--faults check missions")
     robot = args.robot or default_robot()
     bad, seen = 0, set()
     for path in args.files:
         try:
-            files = load_run_files(path, robot, registry, instructions=args.instructions, field=args.field)
+            files = load_run_files(path, robot, registry, instructions=args.instructions, field=args.field,
+                                   substitute=args.substitute, faults=args.faults)
             world, label = validation_world(files.config, args.field, registry)
             check_combination(files.mission, files.config, instructions=files.instructions, world=world,
                               world_label=label)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import contextlib
 import json
+import math
 import os
 import sys
 import tempfile
@@ -38,14 +39,17 @@ def _load_run_inputs(args, registry, need_sim: bool):
                              "(to simulate one, use 'istallion sim')")
     robot_path = args.robot or default_robot()
     files = load_run_files(args.mission, robot_path, registry, instructions=getattr(args, "instructions", None),
-                           field=getattr(args, "field", None))
+                           field=getattr(args, "field", None), substitute=args.substitute,
+                           faults=args.faults)
     mission, config, instructions = files.mission, files.config, files.instructions
+    mission = _time_limit_option(args, mission)
     extra: dict = {}
     overrides: dict = {}
     world_driver = _world_driver(args, registry, config, robot_path, need_sim)
     _driver_options(args, config, world_driver, overrides)
     if world_driver:
         extra["world_driver"] = tuple(world_driver)
+    extra["faults"] = files.faults
     for item in getattr(args, "set", None) or []:
         role, key, value = _parse_set(item, config)
         overrides.setdefault(role, {})[key] = value
@@ -60,6 +64,16 @@ def _load_run_inputs(args, registry, need_sim: bool):
         else:
             initial = given
     return mission, config, overrides, initial, extra
+
+
+def _time_limit_option(args, mission):
+    """--time-limit SECONDS: the mission's time limit for this run (its on_timeout still runs)."""
+    value = getattr(args, "time_limit", None)
+    if value is None:
+        return mission
+    if not math.isfinite(value) or value <= 0:
+        raise IStallionError(f"--time-limit {value:g}: give the time limit in seconds, more than 0")
+    return mission.with_time_limit(value)
 
 
 def _hint_world(config, overrides: dict, world_driver) -> tuple | None:
@@ -164,11 +178,24 @@ def _summary(mission_path, mission, result, seed, config) -> dict:
         s["error"] = {"position_cm": err[0], "heading_deg": err[1]}
     if result.localization:
         s["localization"] = result.localization
+    if result.results:
+        s["results"] = result.results
+    # what the run was judged by (docs/missions.md, "Objectives"): success needs every one met
+    s["objectives"] = [{k: o[k] for k in ("name", "required", "value", "met", "op", "unit", "text")}
+                       for o in result.objectives]
+    if result.time_limit is not None:
+        s["time_limit"] = result.time_limit
+    if result.tree_reason and result.tree_reason != result.reason:
+        s["tree_reason"] = result.tree_reason
     if result.errors:
         s["errors"] = result.errors
     if result.overruns:
         s["overruns"] = result.overruns
     s["coverage"] = coverage_summary(result.coverage)
+    if result.faults is not None:
+        s["faults"] = result.faults
+    if result.scheduling is not None:
+        s["scheduling"] = result.scheduling
     return s
 
 
@@ -194,7 +221,8 @@ def _run_and_report(args, mission, config, overrides, initial, extra, seed, out,
     runner = Runner(mission, config, trace_path=os.path.join(out, "trace.jsonl"), initial=initial,
                     overrides=overrides, realtime=not simulate or getattr(args, "realtime", False),
                     seed=seed, max_time_s=getattr(args, "max_time", None),
-                    instructions=extra.get("instructions"), world_driver=extra.get("world_driver"))
+                    instructions=extra.get("instructions"), world_driver=extra.get("world_driver"),
+                    faults=extra.get("faults"))
     watch = simulate and sys.stderr.isatty()  # a terminal, never a pipe or a test's capture
     with Progress(lambda: _progress_text(runner), sys.stderr) if watch else contextlib.nullcontext():
         result = runner.run()
@@ -207,6 +235,10 @@ def _run_and_report(args, mission, config, overrides, initial, extra, seed, out,
         result.history["title"] = f"{mission.name} · seed {seed} · {result.status}"
         drawn = _write_outputs(simulator, out, result.history, outputs)
     print(result_line(mission.name, result, summary))
+    for line in objective_lines(result.objectives):
+        print(line)
+    for f in result.faults or []:
+        print(f"  fault {f['name']} struck at {f['t']:.1f} s for {f['duration_s']:.1f} s")
     print(f"wrote {', '.join(os.path.join(out, o) for o in outputs)}")
     if result.errors:
         for e in result.errors:
@@ -416,11 +448,26 @@ class LiveMonitor:
 def result_line(name: str, result, summary: dict) -> str:
     """The run's one line: status, reason, time; the final pose error only when the
     estimate is meant to be in the field frame (localized, or started at a known pose)."""
-    line = f"{name}: {result.status} ({result.reason}) in {result.sim_time_s:.1f} s"
+    status = "FAILURE" if result.status == "SUCCESS" and not result.success else result.status
+    line = f"{name}: {status} ({result.reason}) in {result.sim_time_s:.1f} s"
     if "error" in summary and result.ticks and result.pose_known:
         line += (f"; final error {summary['error']['position_cm']:.2f} cm, "
                  f"{summary['error']['heading_deg']:.2f}°")
     return line
+
+
+MET = {True: "met", False: "NOT MET", None: "unknown"}
+
+
+def objective_lines(objectives: list) -> list[str]:
+    """The objectives under the run's line: `  hits         5 (at least 5)  met`."""
+    out = []
+    for o in objectives:
+        unit = f" {o['unit']}" if o["unit"] else ""
+        value = "?" if o["value"] is None else f"{o['value']:g}{unit}"
+        bound = "?" if o["required"] is None else f"{'at least' if o['op'] == '≥' else 'at most'} {o['required']:g}{unit}"
+        out.append(f"  objective {o['name']:<11} {value:>10}  {'(' + bound + ')':<17} {MET[o['met']]}")
+    return out
 
 
 def _progress_text(runner) -> str:
@@ -525,7 +572,14 @@ def _run_options(sp, sim: bool) -> None:
                     "the robot's config (required)")
     sp.add_argument("--out", help="output folder (default out/MISSION)")
     sp.add_argument("--instructions", help="instructions file (parameters, waypoints)")
+    sp.add_argument("--substitute", metavar="RULES", help="substitution rules: replace nodes of the mission "
+                    "with test nodes or other nodes (docs/missions.md)")
+    sp.add_argument("--faults", metavar="FAULTS", help="faults to inject: sensor dropouts, slip, stalled "
+                    "motors, a jammed launcher, ... (docs/missions.md)")
     sp.add_argument("--max-time", type=float, dest="max_time", help="fail after this many seconds")
+    sp.add_argument("--time-limit", type=float, dest="time_limit", metavar="SECONDS",
+                    help="the mission's time limit for this run (instead of its time_limit_s): the running "
+                         "branch is stopped and the mission's on_timeout runs")
     sp.add_argument("--link", help="vehicle-side MAVLink URL; wait for a ground station")
     sp.add_argument("--no-link", action="store_true", dest="no_link",
                     help="with --instructions: put them straight on the blackboard instead of sending "

@@ -39,7 +39,8 @@ def _sweep(args, registry, stop) -> int:
     command = _reproduce_command(args, robot, sweep_settings, overrides.get("driver", {}))
     specs = [TrialSpec(os.path.abspath(args.mission), os.path.abspath(robot), args.seed + i, trial_overrides,
                        _abspath(field), trace_dir=os.path.abspath(out), keep_traces=args.keep_traces,
-                       max_error_cm=args.max_error_cm, min_hits=args.min_hits) for i in range(args.n)]
+                       max_error_cm=args.max_error_cm, min_hits=args.min_hits,
+                       substitute=_abspath(args.substitute), faults=_abspath(args.faults)) for i in range(args.n)]
     prune_traces(out, [])  # an older sweep's traces in this folder would be taken for this one's
     t0 = time.perf_counter()
     records: list = []
@@ -99,6 +100,10 @@ def _check_numbers(args) -> None:
         raise IStallionError("-n must be at least 1")
     if args.jobs < 1:
         raise IStallionError("--jobs must be at least 1")
+    if args.min_hits is not None and args.min_hits < 0:
+        raise IStallionError(f"--min-hits must be 0 or more, got {args.min_hits}")
+    if args.max_error_cm is not None and not 0.0 <= args.max_error_cm < float("inf"):  # also refuses nan
+        raise IStallionError(f"--max-error-cm is a distance in cm, 0 or more, got {args.max_error_cm:g}")
     if not 0.0 <= args.min_success <= 1.0:  # also refuses nan
         raise IStallionError(f"--min-success is a fraction between 0 and 1 (e.g. 0.95 for 95 %), "
                              f"got {args.min_success:g}")
@@ -130,6 +135,10 @@ def _reproduce_command(args, robot: str, sweep_settings: dict, user_driver: dict
     words = ["istallion", "sim", args.mission, "--robot", robot]
     if args.field:
         words += ["--field", args.field]
+    if args.substitute:
+        words += ["--substitute", args.substitute]
+    if args.faults:
+        words += ["--faults", args.faults]
     for key, value in sweep_settings.items():
         if key not in user_driver:
             words += ["--set", f"driver.{key}={json.dumps(value)}"]
@@ -155,13 +164,19 @@ def _sweep_parser(sub) -> None:
                     help="each trial draws a random layout from its seed (on the field's size); the default "
                          "without --field; --no-randomize without --field: every trial on the robot config's field")
     sw.add_argument("--out", help="output folder (default out/sweep_MISSION)")
+    sw.add_argument("--substitute", metavar="RULES", help="substitution rules for every trial: replace nodes "
+                    "with test nodes or other nodes (docs/missions.md)")
+    sw.add_argument("--faults", metavar="FAULTS", help="faults to inject, drawn for each trial from their "
+                    "distributions; sweep.json breaks success down by fault (docs/missions.md)")
     sw.add_argument("--set", action="append", metavar="ROLE.KEY=VALUE",
                     help="a module setting for every trial; it wins over the sweep's own (driver.randomize)")
     sw.add_argument("--scheduler", help="run on a Dask cluster at this address (the dask extra)")
-    sw.add_argument("--max-error-cm", type=float, default=5.0, dest="max_error_cm",
-                    help="a trial whose final estimate is further than this from the truth fails (default 5)")
-    sw.add_argument("--min-hits", type=int, default=0, dest="min_hits",
-                    help="a trial with fewer hits on the target fails (default 0)")
+    sw.add_argument("--max-error-cm", type=float, default=None, dest="max_error_cm",
+                    help="a trial whose final estimate is further than this from the truth fails: the "
+                         "pose_error objective's bound (default: the mission's, else 5)")
+    sw.add_argument("--min-hits", type=int, default=None, dest="min_hits",
+                    help="a trial with fewer hits on the target fails: the hits objective's bound "
+                         "(default: the mission's, else none)")
     sw.add_argument("--min-success", type=float, default=0.95, dest="min_success", metavar="FRACTION",
                     help="exit 1 when fewer trials than this fraction succeed (default 0.95)")
     sw.add_argument("--keep-traces", action="store_true", dest="keep_traces",

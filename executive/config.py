@@ -44,6 +44,9 @@ CONTROL_SETTINGS = (
     Setting("tick_hz", "float", 25.0, "Hz", "behaviour-tree tick rate (a divisor of the control rate)",
          min=0.1, max=1000.0),
     Setting("max_time_s", "float", 900.0, "s", "a run that has not finished by then fails", min=0.0),
+    Setting("realtime_priority", "int", 10, "", "SCHED_FIFO priority of the control loop in wall-clock "
+            "runs (a robot, sim --realtime) where the OS allows it, so other busy processes (a browser "
+            "watching) never delay a cycle; 0: normal scheduling", min=0, max=99),
 )
 
 SERVICE_SETTING = Setting("rate_hz", "float", 0.0, "Hz", "service update rate; 0 = every control cycle",
@@ -55,6 +58,7 @@ class Control:
     period_s: float = 0.02
     tick_hz: float = 25.0
     max_time_s: float = 900.0
+    realtime_priority: int = 10
 
     @property
     def tick_every(self) -> int:

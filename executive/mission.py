@@ -9,7 +9,7 @@ from __future__ import annotations
 import os
 import re
 import string
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import py_trees
@@ -17,10 +17,13 @@ import py_trees
 from .errors import SourceError, SourceErrors
 from .includes import not_a_mapping, resolve_include, unknown_top_keys
 from .nodes import ALL as NODE_KINDS
-from .ports import Output, Port, PortError, Ref, check_mapping, did_you_mean, outside
+from .objectives import KINDS as OBJECTIVE_KINDS, Objective, wrap_time_limit
+from .ports import Output, Port, PortError, Ref, Setting, check_mapping, did_you_mean, outside
 from .yamlsrc import Where, load_file, plain, where_item, where_key, where_of, where_value
 
-TOP_KEYS = ("mission", "description", "blackboard", "include", "subtrees", "root")
+TOP_KEYS = ("mission", "description", "blackboard", "include", "subtrees", "root", "objectives",
+            "time_limit_s", "on_timeout")
+TIME_LIMIT = Setting("time_limit_s", "float", None, "s", "the mission's time limit on the executive clock")
 NAME_PORT = Port("name", "str", "", description="the node's name in traces and pictures", allow_ref=False)
 SPECIAL = ("subtree", "include")
 
@@ -94,9 +97,22 @@ class Mission:
     requires_at: dict = field(default_factory=dict)
     refs: list = field(default_factory=list)
     bounded: list = field(default_factory=list)
+    objectives: list = field(default_factory=list)   # Objective, in the file's order (docs/missions.md)
+    time_limit_s: float | None = None
+    on_timeout: NodeSpec | None = None                # what runs once the time limit has stopped the tree
+    substitutions: list = field(default_factory=list)  # the rules applied (executive/substitute.py)
 
     def node_count(self) -> int:
         return self.root.count()
+
+    def with_time_limit(self, seconds: float) -> "Mission":
+        """This mission with another time limit; a `time` objective the old limit gave (or
+        none) takes the new one."""
+        old = self.time_limit_s
+        objectives = [o for o in self.objectives if not (o.name == "time" and o.bound == old)]
+        if not any(o.name == "time" for o in objectives):
+            objectives.append(Objective("time", float(seconds)))
+        return replace(self, time_limit_s=float(seconds), objectives=objectives)
 
     def build(self) -> py_trees.behaviour.Behaviour:
         """Fresh py_trees nodes for one run; names made unique for the trace; each
@@ -125,7 +141,11 @@ class Mission:
                 return spec.node_kind.build(name, [make(c) for c in spec.children], **spec.params)
             return spec.node_kind.build(name, make(spec.children[0]), **spec.params)
 
-        return make(self.root)
+        root = make(self.root)
+        if self.time_limit_s is None:
+            return root
+        fallback = make(self.on_timeout) if self.on_timeout is not None else None
+        return wrap_time_limit(self.name, root, self.time_limit_s, fallback)
 
 
 class _Loader:
@@ -393,8 +413,10 @@ def load_mission(path: str, registry, extra_keys=()) -> Mission:
     loader.included_blackboard = {}
     pieces = loader.load(path)
     root = loader.parse_all(pieces) if pieces is not None else None
-    if root is not None and not loader.errors:
-        _check_size(loader, root)
+    limits = _parse_limits(loader, pieces) if pieces is not None else ([], None, None)
+    for spec in (root, limits[2]):
+        if spec is not None and not loader.errors:
+            _check_size(loader, spec)
     blackboard = dict(loader.included_blackboard)
     if pieces is not None:
         blackboard.update(pieces["blackboard"])
@@ -407,7 +429,80 @@ def load_mission(path: str, registry, extra_keys=()) -> Mission:
     return Mission(path=path, name=pieces["name"], description=str(pieces["doc"].get("description", "")),
                    blackboard=blackboard, root=root, requires=set(loader.requires),
                    writes=set(loader.written) - set(extra_keys), requires_at=dict(loader.requires),
-                   refs=list(loader.refs), bounded=list(loader.bounded))
+                   refs=list(loader.refs), bounded=list(loader.bounded), objectives=limits[0],
+                   time_limit_s=limits[1], on_timeout=limits[2])
+
+
+def parse_node(raw, w: Where, registry, mission: Mission | None, errors: list) -> NodeSpec | None:
+    """One node written outside a mission file (a substitution rule's `node:`), checked as if
+    it stood in `mission` (None: on its own): its references must name keys the mission sets.
+    Its problems go to `errors`; the roles it needs are added to the mission's."""
+    loader = _Loader(registry, mission.writes if mission is not None else ())
+    spec = loader.node(raw, w, w.path)
+    if mission is None:
+        errors.extend(e for e in loader.errors)
+        return spec if not loader.errors else None
+    known = set(mission.blackboard) | loader.written
+    _check_refs(loader, mission.blackboard, known)
+    errors.extend(loader.errors)
+    for role, at in loader.requires.items():
+        mission.requires_at.setdefault(role, at)
+        mission.requires.add(role)
+    return spec if not loader.errors else None
+
+
+def _parse_limits(loader: _Loader, pieces: dict) -> tuple[list, float | None, NodeSpec | None]:
+    """The file's `objectives:`, `time_limit_s:` and `on_timeout:` (docs/missions.md); a time
+    limit without a `time` objective adds one with the limit as its bound."""
+    doc, path = pieces["doc"], pieces["path"]
+    objectives = _parse_objectives(loader, doc, path)
+    limit, fallback = None, None
+    if "time_limit_s" in doc:
+        w = where_value(doc, "time_limit_s", path)
+        try:
+            limit = TIME_LIMIT.coerce(doc["time_limit_s"])
+        except PortError as exc:
+            loader.errors.append(w.error(str(exc)))
+        if limit is not None and limit <= 0:
+            loader.errors.append(w.error("'time_limit_s' must be more than 0 s"))
+            limit = None
+        if limit is not None and not any(o.name == "time" for o in objectives):
+            objectives.append(Objective("time", limit))
+    if "on_timeout" in doc:
+        if "time_limit_s" not in doc:
+            loader.errors.append(where_key(doc, "on_timeout", path).error(
+                "'on_timeout' needs 'time_limit_s' (the time limit it follows)"))
+        fallback = loader.node(doc["on_timeout"], where_value(doc, "on_timeout", path), path)
+    return objectives, limit, fallback
+
+
+def _parse_objectives(loader: _Loader, doc: dict, path: str) -> list:
+    raw = doc.get("objectives")
+    if raw is None:
+        return []
+    if not isinstance(raw, dict):
+        loader.errors.append(where_value(doc, "objectives", path).error(
+            "'objectives' is a mapping of objective: {bound}, e.g. hits: {at_least: 3}"))
+        return []
+    out = []
+    for name, body in raw.items():
+        kind = OBJECTIVE_KINDS.get(name)
+        if kind is None:
+            loader.errors.append(where_key(raw, name, path).error(
+                f"unknown objective '{name}'{did_you_mean(str(name), OBJECTIVE_KINDS)} "
+                f"(known: {', '.join(OBJECTIVE_KINDS)})"))
+            continue
+        what, w = f"objective '{name}'", where_value(raw, name, path)
+        if not isinstance(body, dict):
+            loader.errors.append(w.error(f"{what} takes a mapping: {{{kind.bound.name}: N}}"))
+            continue
+        checked = check_mapping(body, (kind.bound,), path, what, where=w)
+        loader.errors.extend(checked.errors)
+        loader.collect_refs(body, (kind.bound,), checked.refs, path, w, what)
+        bound = checked.refs.get(kind.bound.name, checked.values.get(kind.bound.name))
+        if bound is not None and not checked.errors:
+            out.append(Objective(name, bound))
+    return out
 
 
 def _check_size(loader: _Loader, root: NodeSpec) -> None:

@@ -7,6 +7,7 @@ history, change tracking) apart from it.
 """
 from __future__ import annotations
 
+import copy
 import signal
 import time
 from dataclasses import asdict, dataclass, field
@@ -19,12 +20,17 @@ from py_trees.common import Status
 from .clock import PacedClock, SimClock, WallClock
 from .config import RobotConfig
 from .coverage import CoverageVisitor
+from .faults import FaultPlan
+from .priority import raise_priority, restore as restore_priority
 from .driver import OnSimulatedWorld
 from .roles import SERVICE_ORDER, SimulatedDriver
 from .errors import DriverError, IStallionError, Stopped
 from .mission import Mission
 from .nodes import ClockTimeout
+from .objectives import Facts, home_point, judge, time_limit_of, unmet_reason
+from .ports import Ref
 from .frame import MOTORS
+from .geometry import TILE_CM
 from .robot import Robot
 from .trace import VERSION as TRACE_VERSION, ChangeTracker, Trace
 
@@ -48,6 +54,13 @@ class RunResult:
     start_known: bool = False  # the world fixed the start pose and the odometer started there
     interrupted: bool = False  # Ctrl-C or SIGTERM ended it (before the robot came up too: not bad input)
     coverage: list = field(default_factory=list)  # per node: ticks, results (executive/coverage.py)
+    faults: list | None = None  # the faults that struck (executive/faults.py); None: none were given
+    scheduling: str | None = None  # a wall-clock loop's: "SCHED_FIFO 10" or why it is normal
+    results: dict = field(default_factory=dict)  # what behaviours and modules reported (Robot.report)
+    objectives: list = field(default_factory=list)  # objectives.judge's results
+    time_limit: dict | None = None  # the mission's time limit: {limit_s, hit, at_s, ...}
+    tree_reason: str = ""  # why the tree ended, before the objectives were judged
+    facts: Any = None  # objectives.Facts the objectives were judged from (a sweep judges its own with them)
 
     @property
     def pose_known(self) -> bool:
@@ -56,7 +69,8 @@ class RunResult:
 
     @property
     def success(self) -> bool:
-        return self.status == "SUCCESS"
+        """The tree succeeded and no objective is known to be unmet."""
+        return self.status == "SUCCESS" and not any(o["met"] is False for o in self.objectives)
 
 
 _ZERO = {m: 0.0 for m in MOTORS}
@@ -133,7 +147,9 @@ class Recorder:
                           "robot": cfg.name, "seed": runner.seed, "period_s": cfg.control.period_s,
                           "tick_every": cfg.control.tick_every, "simulated": bool(self.clock.simulated),
                           "geometry": asdict(cfg.geometry),
-                          "nodes": [self.node_entry(n) for n in root.iterate()]})
+                          "nodes": [self.node_entry(n) for n in root.iterate()],
+                          **({"substitutions": runner.mission.substitutions} if runner.mission.substitutions
+                             else {})})
 
     @staticmethod
     def node_entry(node) -> list:
@@ -178,11 +194,12 @@ class Recorder:
             self.history["est"].append([now, est.x_cm, est.y_cm, est.theta_deg])
 
     def end(self, now: float, status: str, reason: str, ticks: int, stats: dict, errors=(),
-            coverage=()) -> None:
+            coverage=(), **judged) -> None:
+        """The end line; `judged`: success, objectives, time_limit (docs/trace.md)."""
         try:
             self.trace.write({"type": "end", "t": now, "status": status, "reason": reason,
                               "ticks": ticks, "stats": stats, "errors": list(errors),
-                              "coverage": list(coverage)})
+                              "coverage": list(coverage), **judged})
         finally:
             self.trace.close()
 
@@ -209,7 +226,7 @@ class Runner:
     def __init__(self, mission: Mission, config: RobotConfig, *, trace_path: str | None = None,
                  initial: dict | None = None, overrides: dict | None = None,
                  realtime: bool = False, seed: int | None = None, max_time_s: float | None = None,
-                 instructions=None, world_driver=None):
+                 instructions=None, world_driver=None, objectives: list | None = None, faults=None):
         self.mission = mission
         self.config = config
         self.trace_path = trace_path
@@ -220,6 +237,9 @@ class Runner:
         self.max_time_s = config.control.max_time_s if max_time_s is None else max_time_s
         self.instructions = instructions  # sent through the link when the config has one
         self.world_driver = world_driver  # (cls, settings): run the hardware driver on a simulated world
+        # what the run is judged by (a sweep adds its own); None: the mission's
+        self.objectives = mission.objectives if objectives is None else objectives
+        self.fault_specs = faults  # executive/faults.py FaultSpecs, or None
         self.stop_reason: str | None = None
         self.robot: Robot | None = None
         self.signals = _Signals()
@@ -246,6 +266,10 @@ class Runner:
         self.recorder.trace = Trace.open(self.trace_path)
         self.tree = py_trees.trees.BehaviourTree(self.root)
         self.coverage = CoverageVisitor(self.root, self.clock.now)
+        self.faults = None
+        if self.fault_specs:
+            self.faults = FaultPlan(self.fault_specs, self.seed or 0, emit=self.recorder.emit)
+            self.faults.watch(self.root)
         self.tree.visitors.append(self.coverage)
         self.services = service_schedule(self.robot, self.config)
         self.status, self.reason, self.errors = Status.INVALID, "", []
@@ -254,6 +278,7 @@ class Runner:
         self.started = False  # the driver came up; a failure before is a setup problem (bad input)
         self.interrupted = False
         self.start_known = False
+        self.given = _GivenValues(None, [])
 
     def _start(self) -> None:
         """Bring the robot up: devices, blackboard, instructions, the tree's setup."""
@@ -268,6 +293,7 @@ class Runner:
         self.started = True
         self.start_known = self._start_at_known_pose()
         initial = prepare_blackboard(self.mission, robot, self.initial)
+        self.given = _GivenValues(self.tree, [o.bound.key for o in self.objectives if isinstance(o.bound, Ref)])
         if robot.has("link"):
             link = robot.module("link")
             link.begin(dict(initial))
@@ -302,24 +328,26 @@ class Runner:
         if self.recorder.trace.error is not None:  # it failed in an event a behaviour wrote
             raise self.recorder.trace.error
         frame = driver.read()
+        if self.faults is not None:  # they strike between the driver and the modules
+            frame = self.faults.read(frame, self.clock.now(), self.config.control.period_s)
         robot.frame = frame
         now = self.clock.now()
         cycle = self.cycle
         for update, n in self.services:
             if n == 1 or cycle % n == 0:
                 update(frame, now)
-        stop = self._stop_wanted()
-        if stop is not None:
-            raise _Ended(Status.FAILURE, stop)
+        if self.stop_reason is not None or robot.stop_request is not None or robot.estop_reason is not None:
+            raise _Ended(Status.FAILURE, self._stop_wanted())
         if robot.paused:
             if self.applied != _ZERO:
                 driver.command(_ZERO)
                 self.applied = dict(_ZERO)
         elif cycle % self.config.control.tick_every == 0:
             self._tick(now)
-        if not robot.paused:
+        wanted = robot.commands if self.faults is None else self.faults.commands(robot.commands)
+        if not robot.paused and wanted != self.applied:  # most cycles: nothing new
             # only what changed: a motor not named keeps its last command
-            changed = {m: v for m, v in robot.commands.items() if self.applied.get(m) != v}
+            changed = {m: v for m, v in wanted.items() if self.applied.get(m) != v}
             if changed:
                 driver.command(changed)
                 self.applied.update(changed)
@@ -334,8 +362,18 @@ class Runner:
     def _tick(self, now: float) -> None:
         """Tick the tree once and record it; raises _Ended when the root stopped running."""
         tree, root = self.tree, self.root
-        if tree.visitors or tree.pre_tick_handlers or tree.post_tick_handlers:
+        visitors = tree.visitors
+        if tree.pre_tick_handlers or tree.post_tick_handlers or any(v.full for v in visitors):
             tree.tick()
+        elif visitors:  # BehaviourTree.tick without its whole-tree pass for full visitors (none here)
+            for v in visitors:
+                v.initialise()
+            for node in root.tick():
+                for v in visitors:
+                    v.run(node)   # what node.visit(v) does
+            for v in visitors:
+                v.finalise()
+            tree.count += 1
         else:  # nothing watches the tick: skip BehaviourTree's per-node visitor pass
             root.tick_once()
             tree.count += 1
@@ -364,11 +402,38 @@ class Runner:
         events = step(f"{drv} drain_events()", driver.drain_events)
         step("the trace's events", lambda: self.recorder.driver_events(now, events))
         self.stats = step(f"{drv} stats()", driver.stats) or {}
+        self.judged, self.tree_reason, self.facts = [], self.reason, None
+        self.judged = step("the objectives", lambda: self._judge(now)) or []
         for m in robot.modules.values():
             step(f"{_module(m)} finish()", lambda m=m: m.finish(self.status.name, self.reason))
+        limit = time_limit_of(root)
+        judged = {"success": self.status == Status.SUCCESS and not any(o["met"] is False for o in self.judged),
+                  "objectives": self.judged, "time_limit": limit.record() if limit else None}
         step("the trace's end line",
              lambda: self.recorder.end(now, self.status.name, self.reason, self.ticks, self.stats, self.errors,
-                                       self.coverage.report()))
+                                       self.coverage.report(), **judged))
+
+    def _judge(self, now: float) -> list:
+        """The objectives judged from what the run knows (the truth where a simulator gives it);
+        a tree that succeeded with an objective unmet says which in its reason."""
+        robot, limit = self.robot, time_limit_of(self.root)
+        hints = robot.simulator.map_hints() if robot.simulator is not None else {}
+        layout = robot.simulator.layout() if robot.simulator is not None else {}
+        # a ${key} bound reads the value last given from outside the tree (a `fire` counts `balls` down)
+        board = {**{k.lstrip("/"): v for k, v in Blackboard.storage.items()}, **self.given.values()}
+        corner = hints.get("start_corner", board.get("start_corner"))
+        size = hints.get("field_size", board.get("field_size"))
+        facts = Facts(truth=robot.simulator is not None, end_s=now, stats=self.stats,
+                      pose_true=self.truth.as_dict() if self.truth else None,
+                      pose_est=self.est.as_dict() if self.est else None,
+                      home=home_point(corner, size, layout.get("tile_cm") or TILE_CM), blackboard=board,
+                      limit=limit.record() if limit else None)
+        self.facts = facts
+        judged = judge(self.objectives, facts)
+        why = unmet_reason(judged)
+        if why and self.status == Status.SUCCESS:
+            self.reason = f"{self.reason}, but {why}"
+        return judged
 
     def _close(self) -> None:
         self._cleanup("the tree's shutdown()", self.tree.shutdown)
@@ -402,6 +467,9 @@ class Runner:
 
     def run(self) -> RunResult:
         self._build()
+        # a wall-clock loop at real-time priority where allowed: nothing else on the machine delays it
+        self.scheduling, normal = (raise_priority(self.config.control.realtime_priority)
+                                   if isinstance(self.clock, (PacedClock, WallClock)) else (None, None))
         try:
             self.signals.install()
             self._start()
@@ -425,6 +493,7 @@ class Runner:
                     self._close()
                 finally:  # after the close: a SIGTERM while closing skips a step, not the rest
                     self.signals.restore()
+                    restore_priority(normal)
         return self._result()
 
     def _result(self) -> RunResult:
@@ -438,11 +507,24 @@ class Runner:
                          localization=self.robot.localization, history=history, errors=self.errors,
                          overruns=self.clock.overruns,
                          started=self.started, start_known=self.start_known, interrupted=self.interrupted,
-                         coverage=self.coverage.report())
+                         coverage=self.coverage.report(), results=dict(self.robot.results),
+                         scheduling=self.scheduling,
+                         faults=self.faults.struck if self.faults is not None else None,
+                         objectives=self.judged, tree_reason=self.tree_reason, facts=self.facts,
+                         time_limit=limit.record() if (limit := time_limit_of(self.root)) else None)
 
 
 def _reason(root, status) -> str:
-    """Why the run ended: the node that really failed, with its own feedback."""
+    """Why the run ended: the node that really failed, with its own feedback. Under a time
+    limit: the mission's own reason, or the limit's and what on_timeout did."""
+    limit = time_limit_of(root)
+    if limit is not None and limit.hit_at is None:
+        return _reason(root.mission_root, root.mission_root.status)
+    if limit is not None and root.on_timeout is not None:
+        fallback = root.on_timeout
+        then = (f"on_timeout '{fallback.name}' succeeded" if fallback.status == Status.SUCCESS
+                else f"on_timeout: {_reason(fallback, fallback.status)}")
+        return f"{limit.feedback_message}; then {then}"
     if status == Status.SUCCESS:
         return "mission complete"
     if status != Status.FAILURE:
@@ -493,6 +575,43 @@ def _origin(exc: BaseException) -> str:
 def _module(m) -> str:
     """A module as messages name it: its role and implementation."""
     return f"{m.ROLE} '{m.NAME}'"
+
+
+class _GivenValues:
+    """The values the objectives' `${key}` bounds read: what was last given to each key from
+    outside the tree (the mission, the world, the instructions, a ground station between two
+    ticks), not what the tree's own nodes wrote (a `fire` counting `balls` down). Tree hooks
+    only when there are such keys, so other runs tick as before."""
+
+    def __init__(self, tree, keys: list):
+        self.keys = ["/" + k for k in dict.fromkeys(keys)]
+        self.given = {k: Blackboard.storage.get(k) for k in self.keys}
+        self.after = dict(self.given)   # each key's value after the last tick
+        if tree is not None and self.keys:
+            tree.add_pre_tick_handler(self._before)
+            tree.add_post_tick_handler(self._after)
+
+    def _before(self, tree) -> None:
+        storage = Blackboard.storage
+        for k in self.keys:
+            v = storage.get(k)
+            if not _same_value(v, self.after[k]):   # written between two ticks: from outside
+                self.given[k] = v
+
+    def _after(self, tree) -> None:
+        storage = Blackboard.storage
+        for k in self.keys:
+            self.after[k] = copy.deepcopy(storage.get(k))
+
+    def values(self) -> dict:
+        return {k.lstrip("/"): v for k, v in self.given.items() if v is not None}
+
+
+def _same_value(a, b) -> bool:
+    try:
+        return bool(a == b)
+    except Exception:  # arrays and odd objects: taken as changed
+        return False
 
 
 class _Signals:

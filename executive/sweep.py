@@ -37,23 +37,28 @@ class TrialSpec:
     # the sweep's folder: trial traces go to SWEEP_DIR/trials/<seed>/trace.jsonl (None: no trace)
     trace_dir: str | None = None
     keep_traces: bool = False  # keep every trial's trace, not only the failed trials' ones
-    # ground-truth checks: a tree that succeeds while the robot is lost, or
-    # hits nothing, is not a successful trial
-    max_error_cm: float | None = 5.0
-    min_hits: int = 0
+    substitute: str | None = None  # substitution rules applied to the mission (executive/substitute.py)
+    faults: str | None = None  # a faults file: each trial draws its faults (executive/faults.py)
+    # a trial is judged by the mission's objectives (executive/objectives.py): max_error_cm
+    # the pose_error bound (None: the mission's, else DEFAULT_MAX_ERROR_CM), min_hits the
+    # hits bound (None: the mission's, if it has one)
+    max_error_cm: float | None = None
+    min_hits: int | None = None
+
+
+# a trial whose estimate ends further than this from the truth fails, unless the mission says otherwise
+DEFAULT_MAX_ERROR_CM = 5.0
 
 
 def run_trial(spec: TrialSpec) -> dict:
     """One simulated run; returns its record (runs in a worker process)."""
-    from .config import load_robot_config
     from .geometry import pose_error
-    from .mission import load_mission
-    from .registry import default_registry
+    from .objectives import judge, unmet, unmet_reason, with_defaults
     from .runtime import Runner
 
-    registry = default_registry()
-    mission = load_mission(spec.mission, registry)
-    config = load_robot_config(spec.robot, registry)
+    mission, config, faults = _loaded(spec)
+    objectives = with_defaults(mission.objectives, pose_error_cm=spec.max_error_cm,
+                               default_pose_error_cm=DEFAULT_MAX_ERROR_CM, min_hits=spec.min_hits)
     overrides = {role: dict(v) for role, v in spec.overrides.items()}
     overrides.setdefault("driver", {})["seed"] = spec.seed
     if spec.field:
@@ -62,7 +67,7 @@ def run_trial(spec: TrialSpec) -> dict:
     if trace:
         os.makedirs(os.path.dirname(trace), exist_ok=True)
     t0 = time.perf_counter()
-    runner = Runner(mission, config, trace_path=trace, overrides=overrides, seed=spec.seed)
+    runner = Runner(mission, config, trace_path=trace, overrides=overrides, seed=spec.seed, faults=faults)
     result = runner.run()
     simulator = runner.robot.simulator if runner.robot is not None else None
     rec = {"seed": spec.seed, "success": result.success, "status": result.status, "reason": result.reason,
@@ -75,25 +80,63 @@ def run_trial(spec: TrialSpec) -> dict:
     err = pose_error(result.pose_true, result.pose_est)
     if err:
         rec["pos_error_cm"], rec["head_error_deg"] = err
-    # what `istallion sim` says of the same run; success and reason add the sweep's truth checks
-    rec["tree_success"], rec["tree_reason"] = result.success, result.reason
-    if result.success:
-        problems = []
-        if spec.max_error_cm is not None and rec.get("pos_error_cm") is not None \
-                and rec["pos_error_cm"] > spec.max_error_cm:
-            problems.append(f"the estimate ended {rec['pos_error_cm']:.1f} cm from the truth "
-                            f"(> {spec.max_error_cm:g} cm; collisions: {rec['collisions']})")
-        if rec["hits"] < spec.min_hits:
-            problems.append(f"{rec['hits']} hit(s) of {rec['shots']} shot(s) (< {spec.min_hits})")
-        if problems:
-            rec["success"] = False
-            rec["reason"] = "tree succeeded but " + "; ".join(problems)
+    # the tree's own verdict; success and reason add the objectives, judged as `istallion sim` judges
+    # the mission's (the trace is the one sim writes), with the sweep's bounds over them
+    rec["tree_success"], rec["tree_reason"] = result.status == "SUCCESS", result.tree_reason
+    judged = judge(objectives, result.facts) if result.facts is not None else result.objectives
+    rec["objectives"] = [{k: o[k] for k in ("name", "required", "value", "met")} for o in judged]
+    rec["success"] = rec["tree_success"] and not unmet(judged)
+    why = unmet_reason(judged)
+    rec["reason"] = f"{result.tree_reason}, but {why}" if rec["tree_success"] and why else result.tree_reason
+    rec["time_limit"] = result.time_limit
+    if result.faults is not None:
+        rec["faults"] = sorted({f["name"] for f in result.faults})  # the ones that struck this trial
     loc = result.localization or {}
     err = pose_error(loc.get("pose_true"), loc.get("pose_est"))
     if err:
         rec["loc_pos_error_cm"], rec["loc_head_error_deg"] = err
     _keep_or_drop_trace(spec, rec, trace)
     return rec
+
+
+# (mission path, identity, robot path, identity) -> (Mission, RobotConfig): what this process
+# loaded for the sweep under way (run_sweep empties it), so a trial does not parse and check
+# the files again (that was most of a trial's start-up)
+_LOADED: dict[tuple, tuple] = {}
+
+
+def _identity(path: str) -> tuple | None:
+    try:
+        st = os.stat(path)
+    except (OSError, ValueError):
+        return None
+    return st.st_dev, st.st_ino, st.st_size, st.st_mtime_ns
+
+
+def _loaded(spec: TrialSpec):
+    """The trial's mission and robot config, loaded once per process and sweep; each trial
+    gets its own copy of the mission's initial blackboard values."""
+    import copy
+    import dataclasses
+
+    from . import config as config_mod, mission as mission_mod
+    from .registry import default_registry
+    from .faults import load_faults
+    from .substitute import substitutions_file
+
+    key = (spec.mission, _identity(spec.mission), spec.robot, _identity(spec.robot), spec.substitute or "",
+           _identity(spec.substitute) if spec.substitute else 0, spec.faults or "",
+           _identity(spec.faults) if spec.faults else 0)
+    loaded = _LOADED.get(key) if None not in key else None
+    if loaded is None:
+        registry = default_registry()
+        mission = substitutions_file(spec.substitute, mission_mod.load_mission(spec.mission, registry), registry)
+        loaded = (mission, config_mod.load_robot_config(spec.robot, registry),
+                  load_faults(spec.faults) if spec.faults else None)
+        if None not in key:
+            _LOADED[key] = loaded
+    mission, config, faults = loaded
+    return dataclasses.replace(mission, blackboard=copy.deepcopy(mission.blackboard)), config, faults
 
 
 def trial_trace(seed: int) -> str:
@@ -153,7 +196,36 @@ def summarize(mission_name: str, records: list[dict], wall_s: float, jobs: int, 
             out["failures"].append({"seed": r["seed"], "reason": r["reason"],
                                     "reproduce": f"{command} --seed {int(r['seed'])}"})
     out["failure_reasons"] = dict(sorted(reasons.items(), key=lambda kv: -kv[1]))
+    out["objective_failures"] = objective_failures(records)
     out["coverage"] = coverage_summary(merge_coverage(covered), len(covered))
+    if any("faults" in r for r in records):
+        out["by_fault"] = fault_breakdown(records)
+    return out
+
+
+def fault_breakdown(records: list[dict]) -> dict:
+    """Per fault (and `none`: the trials no fault struck): the trials it struck, how many
+    of them succeeded, and why the others failed."""
+    out: dict[str, dict] = {}
+    for r in records:
+        for name in r.get("faults") or ["none"]:
+            b = out.setdefault(name, {"trials": 0, "successes": 0, "failure_reasons": {}})
+            b["trials"] += 1
+            if r["success"]:
+                b["successes"] += 1
+            else:
+                b["failure_reasons"][r["reason"]] = b["failure_reasons"].get(r["reason"], 0) + 1
+    for b in out.values():
+        b["success_rate"] = round(b["successes"] / b["trials"], 4)
+    return dict(sorted(out.items()))
+
+
+def objective_failures(records: list[dict]) -> dict:
+    """Each objective's name: how many trials did not meet it (met false), in first-seen order."""
+    out: dict[str, int] = {}
+    for r in records:
+        for o in r.get("objectives") or []:
+            out[o["name"]] = out.get(o["name"], 0) + (o["met"] is False)
     return out
 
 
@@ -258,6 +330,7 @@ def run_sweep(specs: list[TrialSpec], jobs: int, scheduler: str | None = None, p
     Ctrl-C or SIGTERM and say which trials did not finish; without it, a signal ends the
     sweep with a KeyboardInterrupt once its workers are gone."""
     records = [] if records is None else records
+    _LOADED.clear()  # files loaded for an earlier sweep are read again (they may have changed)
     if stop is None:
         with SweepStop() as stop:
             run_sweep(specs, jobs, scheduler, progress, records, stop)
@@ -531,12 +604,18 @@ def print_table(s: dict) -> None:
         print(f"  {'':<36}{'p50':>9}{'p95':>9}{'max':>9}")
         for key, p in s["errors"].items():
             print(f"  {names[key]:<36}{p['p50']:>9.3f}{p['p95']:>9.3f}{p['max']:>9.3f}")
+    missed = {k: n for k, n in s.get("objective_failures", {}).items() if n}
+    if missed:
+        print("  objectives not met: " + ", ".join(f"{k} ×{n}" for k, n in missed.items()))
     for reason, n in s["failure_reasons"].items():
         print(f"  failed ×{n}: {reason}")
     cov = s.get("coverage")
     if cov and cov["total"]:
         never = f"; never ticked: {', '.join(cov['never_ticked'])}" if cov["never_ticked"] else ""
         print(f"  nodes ticked: {cov['ticked']} of {cov['total']} (istallion coverage DIR){never}")
+    for name, b in (s.get("by_fault") or {}).items():
+        print(f"  fault {name}: struck {b['trials']} trial(s), {b['successes']} succeeded "
+              f"({100 * b['success_rate']:.0f} %)")
 
 
 def plot_sweep(s: dict, path: str) -> None:
@@ -559,14 +638,32 @@ def sweep_figure(s: dict):
     import matplotlib.pyplot as plt
 
     recs = s["records"]
-    fig, axes = plt.subplots(1, 3, figsize=(15, 4.8), gridspec_kw={"width_ratios": [1, 1, 1.05]})
+    by_fault = s.get("by_fault")
+    ratios = [1, 1, 1.05] + ([0.9] if by_fault else [])
+    fig, axes = plt.subplots(1, len(ratios), figsize=(5 * len(ratios), 4.8), gridspec_kw={"width_ratios": ratios})
     for ax, key, label in ((axes[0], "pos_error_cm", "final position error (cm)"),
                            (axes[1], "head_error_deg", "final heading error (°)")):
         _error_histogram(ax, recs, key, label, s["errors"].get(key))
     _end_poses(axes[2], recs)
+    if by_fault:
+        _fault_bars(axes[3], by_fault)
     fig.suptitle(f"{s['mission']}: {s['successes']}/{s['trials']} succeeded")
     fig.tight_layout()
     return fig
+
+
+def _fault_bars(ax, by_fault: dict) -> None:
+    """Success rate of the trials each fault struck (and of those none struck)."""
+    names = list(by_fault)
+    rates = [100 * by_fault[n]["success_rate"] for n in names]
+    bars = ax.barh(names, rates, color=["#4c72b0" if n != "none" else "#999999" for n in names])
+    for bar, n in zip(bars, names):
+        ax.text(min(bar.get_width() + 1, 90), bar.get_y() + bar.get_height() / 2,
+                f"{by_fault[n]['successes']}/{by_fault[n]['trials']}", va="center", fontsize=8)
+    ax.set_xlim(0, 105)
+    ax.set_xlabel("success rate of the trials it struck (%)")
+    ax.set_title("by fault")
+    ax.invert_yaxis()
 
 
 def _bins(n: int) -> int:

@@ -26,6 +26,7 @@ from py_trees.blackboard import Blackboard
 
 from .config import RobotConfig, load_robot_config, robot_config_from_dict
 from .coverage import CoverageReport, merge, summarize, table
+from .faults import load_faults
 from .geometry import Pose
 from .mission import load_mission
 from .registry import default_registry
@@ -163,13 +164,16 @@ def run_behaviour(tmp_path, robot_config, istallion_registry, clean_blackboard) 
 @pytest.fixture
 def run_mission(tmp_path, istallion_registry, clean_blackboard):
     """Run a whole mission file in the simulator: `run_mission(path, robot=None, seed=1,
-    field=None, overrides={role: {setting: value}}, blackboard={key: value})` returns the RunResult with
-    `coverage` as a CoverageReport. The robot is the default simulated one unless named."""
+    field=None, substitute=RULES_FILE, faults=FAULTS_FILE, overrides={role: {setting: value}},
+    blackboard={key: value})` returns the RunResult with `coverage` as a CoverageReport (and
+    `faults`: what struck). The robot is the default simulated one unless named."""
     def run(path: str, *, robot: str | None = None, seed: int = 1, field: str | None = None,
-            overrides: dict | None = None, blackboard: dict | None = None):
+            substitute: str | None = None, faults: str | None = None, overrides: dict | None = None,
+            blackboard: dict | None = None):
         from .cli_files import default_robot
+        from .substitute import substitutions_file
 
-        mission = load_mission(path, istallion_registry)
+        mission = substitutions_file(substitute, load_mission(path, istallion_registry), istallion_registry)
         config = load_robot_config(robot or default_robot(), istallion_registry)
         overrides = {role: dict(v) for role, v in (overrides or {}).items()}
         overrides.setdefault("driver", {}).setdefault("seed", seed)
@@ -177,7 +181,8 @@ def run_mission(tmp_path, istallion_registry, clean_blackboard):
             overrides["driver"]["field"] = field
         Blackboard.clear()
         runner = Runner(mission, config, trace_path=str(tmp_path / f"{mission.name}-{seed}.trace.jsonl"),
-                        overrides=overrides, initial=blackboard, seed=seed)
+                        overrides=overrides, initial=blackboard, seed=seed,
+                        faults=load_faults(faults) if faults else None)
         result = runner.run()
         result.coverage = _covered(mission.name, result)
         return result

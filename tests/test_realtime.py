@@ -53,6 +53,7 @@ def test_sim_realtime_is_the_same_run(tmp_path):
     for s in (a, b):  # what the wall clock measured: how long, how many cycles were late
         s.pop("wall_time_s")
         s.pop("overruns", None)
+    assert b.pop("scheduling").startswith(("SCHED_FIFO", "normal ("))  # only the paced loop has one
     assert a == b
     assert json.loads((paced / "trace.jsonl").read_text().splitlines()[0])["simulated"] is True
 

@@ -41,9 +41,11 @@ def test_realtime_paces_the_clock(tmp_path):
     t0 = time.perf_counter()
     assert main(["sim", str(m), "--robot", ROBOT, "--out", str(tmp_path / "o"), "--realtime"]) == 0
     assert time.perf_counter() - t0 >= 1.0
+    # unpaced, 30 simulated seconds take a fraction of that (a loaded machine included)
+    m.write_text("root:\n  wait: {seconds: 30.0}\n")
     t0 = time.perf_counter()
     assert main(["sim", str(m), "--robot", ROBOT, "--out", str(tmp_path / "p")]) == 0
-    assert time.perf_counter() - t0 < 1.0
+    assert time.perf_counter() - t0 < 10.0
 
 
 def test_failed_mission_exits_1_and_keeps_outputs(tmp_path, capsys):

@@ -1,0 +1,2 @@
+# expect: 2:16 'substitutions' is a list of rules: - {name|glob|type: ..., with: ...}
+substitutions: []
