@@ -62,6 +62,7 @@ class Robot:
         self.frame = SensorFrame()
         self.commands: dict[str, float] = {}
         self.localization: dict | None = None
+        self.results: dict[str, Any] = {}  # name -> a result for the summary (`report`)
         self.paused = False
         self.estop_reason: str | None = None
         self.stop_request: str | None = None
@@ -142,6 +143,11 @@ class Robot:
         (with the data) and one line on stderr."""
         self.event("warning", message=message, **data)
         self._warn(message)
+
+    def report(self, name: str, value: Any) -> None:
+        """A result for the run's summary (summary.json `results`, e.g. a benchmark's
+        figures); the last value reported under a name wins. Plain JSON data only."""
+        self.results[name] = value
 
     def record_localization(self, pose_est: Pose, corner: int) -> None:
         """Called by a localizer when it has set the field pose."""
