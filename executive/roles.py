@@ -89,6 +89,12 @@ class OdometryCorrector(Module, ABC):
     def resume(self, owner: str) -> None:
         """Release `owner`'s pause."""
 
+    def uncorrected(self, pose: Pose) -> Pose:
+        """`pose` (an estimate of now) with this corrector's corrections undone: what the
+        odometer alone would hold, since the pose was last set from outside (a
+        localization, `set_pose`). A corrector that has not corrected returns `pose`."""
+        return pose
+
 
 class UltrasonicFilter(Module, ABC):
     """The filtered front ultrasonic distance (a service).
@@ -255,6 +261,15 @@ class Pathfinder(Module, ABC):
     def with_order(self, order: str) -> "Pathfinder":
         """This planner with another axis order (planners without one return themselves)."""
         return self
+
+    def set_no_go(self, zones: list) -> None:
+        """The no-go zones paths must keep clear of (the blackboard's `no_go`: a mission's, or a
+        ground station's fence upload), in the field frame, cm: a list of
+        `{"circle": {"center": [x, y], "radius_cm": r}}` or `{"polygon": [[x, y], ...]}` (≥ 3
+        vertices); [] for none. A planner that honours them keeps its clearance (half the
+        robot's width plus a margin) from each, and `plan` returns None with `last_reason`
+        for a target inside one. Raises ValueError, saying which zone, for a malformed one.
+        This default ignores them: the navigation behaviours still refuse a path that enters one."""
 
 
 @dataclass

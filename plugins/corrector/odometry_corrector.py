@@ -17,6 +17,15 @@ pass or between the two sensors), when the heading is not near a field
 axis, when the pass is too long (driving along a line) or when no gridline
 is near where the sensor should be. `enabled: false` switches it off;
 behaviours that turn on purpose (localization) pause it.
+
+The gridlines are k·T, k = 1 .. N-1, on the mission's field: N comes from the
+blackboard's `field_size` (the mission's, replaced by the simulated field's
+and the instructions'), so a field of any size is corrected on every line
+(`field_tiles`); the old `field_size` setting is refused with that reason.
+`uncorrected(pose)` undoes the corrections made since the pose was last set
+from outside: the corrections add up to one rigid motion of the odometer's
+frame (the odometer integrates the same wheel increments either way), kept
+as `_moved` (UMBmark's "corrector off" figure from the same runs).
 """
 from __future__ import annotations
 
@@ -24,10 +33,35 @@ import bisect
 import math
 from dataclasses import dataclass
 
-from executive import TILE_CM, OdometryCorrector, Pose, Setting, wrap180, wrap360
+from py_trees.blackboard import Blackboard
+
+from executive import TILE_CM, OdometryCorrector, Pose, PortError, Setting, wrap180, wrap360
 
 from .corrector_math import (OdoState, interpolate_state, line_axis_for_heading, line_fix, nearest_axis_heading,
                              nearest_gridline, sensor_position, turn_about)
+
+
+FIELD_KEY = "field_size"    # the blackboard key with the mission's field size [nx, ny], tiles
+MAX_FIELD_TILES = 64        # no field size known anywhere: gridlines up to this
+
+
+@dataclass(frozen=True)
+class _Removed(Setting):
+    """A setting that is gone: a config or --set that still gives it is told why."""
+
+    def coerce(self, value):
+        raise PortError(f"'{self.name}' is no longer a setting of the odometry corrector: it takes the "
+                        f"field size from the mission's field (the blackboard's {FIELD_KEY}, which the "
+                        f"simulated field or the instructions fill); drop the setting")
+
+
+def _tiles(value):
+    """A field size [nx, ny] as two ints of at least 2, or None."""
+    try:
+        nx, ny = (int(round(float(v))) for v in value)
+    except (TypeError, ValueError):
+        return None
+    return (nx, ny) if nx >= 2 and ny >= 2 else None
 
 
 @dataclass(frozen=True)
@@ -58,7 +92,8 @@ class TwoSensorCorrector(OdometryCorrector):
                 "sensor this close to a gridline", min=0.5, max=15.0),
         Setting("heading_gain", "float", 1.0, "", "fraction of each heading fix applied", min=0.0, max=1.0),
         Setting("position_gain", "float", 1.0, "", "fraction of each coordinate fix applied", min=0.0, max=1.0),
-        Setting("field_size", "list", [12, 12], "tiles", "field size [nx, ny] (gridlines k·T, k = 1..N-1)"),
+        _Removed("field_size", "list", None, "tiles", "removed: the field size comes from the mission's "
+                 "field (the blackboard's field_size)"),
         Setting("history_s", "float", 3.0, "s", "how long the odometer record is kept", min=0.5, max=60.0),
     )
 
@@ -70,6 +105,9 @@ class TwoSensorCorrector(OdometryCorrector):
         self._clear()
 
     def _clear(self) -> None:
+        # the corrections since the pose was last set from outside, as one rigid motion:
+        # estimate = turn by phi about the origin, then shift by t (of the odometer alone)
+        self._moved = (0.0, 0.0, 0.0)   # t_x, t_y, phi
         self._states: list[OdoState] = []
         self._times: list[float] = []
         self._pending: dict[str, _Hit] = {}
@@ -92,6 +130,26 @@ class TwoSensorCorrector(OdometryCorrector):
 
     def resume(self, owner: str) -> None:
         self.paused_by.discard(owner)
+
+    def uncorrected(self, pose: Pose) -> Pose:
+        tx, ty, phi = self._moved
+        x, y = turn_about(pose.x_cm - tx, pose.y_cm - ty, 0.0, 0.0, -phi)
+        return Pose(x, y, wrap360(pose.theta_deg - phi))
+
+    def field_tiles(self) -> tuple[int, int]:
+        """The field's size in tiles: the mission's (the blackboard's field_size: the mission's
+        value, replaced by the simulated field's and the instructions'), else the simulated
+        field's, else the pathfinder's; else gridlines up to MAX_FIELD_TILES."""
+        try:
+            tiles = _tiles(Blackboard.get("/" + FIELD_KEY))
+        except KeyError:
+            tiles = None
+        robot = self.robot
+        if tiles is None and robot.simulator is not None:
+            tiles = _tiles(robot.simulator.map_hints().get(FIELD_KEY))
+        if tiles is None and robot.has("pathfinder"):
+            tiles = _tiles(robot.module("pathfinder").field_tiles)
+        return tiles or (MAX_FIELD_TILES, MAX_FIELD_TILES)
 
     def _reject(self, why: str) -> None:
         self.rejected[why] = self.rejected.get(why, 0) + 1
@@ -171,8 +229,7 @@ class TwoSensorCorrector(OdometryCorrector):
         # driving north/south crosses y lines; the parallel lines are x = k*T, and vice versa
         k = 0 if line_axis_for_heading(axis_heading) == "y" else 1
         coord = (sx, sy)[k]
-        n = int(self.settings["field_size"][k])
-        line = nearest_gridline(coord, TILE_CM, n)
+        line = nearest_gridline(coord, TILE_CM, self.field_tiles()[k])
         return abs(coord - line) < self.settings["crossing_clearance_cm"]
 
     def _prune(self, state: OdoState) -> None:
@@ -188,7 +245,7 @@ class TwoSensorCorrector(OdometryCorrector):
         at = second.state
         heading = wrap360(at.h)
         axis = line_axis_for_heading(heading)
-        sizes = s["field_size"]
+        sizes = self.field_tiles()
         k = 0 if axis == "x" else 1
         lines = []
         for hit in (first, second):
@@ -212,6 +269,9 @@ class TwoSensorCorrector(OdometryCorrector):
             y += dcoord
         odo.set_pose(Pose(x, y, wrap360(now.theta_deg + dtheta)))
         self._shift_record(at, dtheta, dcoord, k)
+        tx, ty, phi = self._moved
+        tx, ty = turn_about(tx, ty, at.x, at.y, dtheta)
+        self._moved = (tx + dcoord * (k == 0), ty + dcoord * (k == 1), phi + dtheta)
         self.corrections += 1
         self.robot.event("odometry_correction", axis=axis, line_cm=round(line, 3), dtheta_deg=round(dtheta, 3),
                          dcoord_cm=round(dcoord, 3), s_cm=round(travel_between, 3), first=first.side)

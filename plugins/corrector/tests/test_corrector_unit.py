@@ -64,7 +64,8 @@ def drive_north(true_heading, est_start, speed=15.0, dt=0.02, seconds=3.0, **set
     odo = StubOdometer(est_start)
     colour = StubColour()
     events = []
-    robot = SimpleNamespace(geometry=g, modules={}, event=lambda kind, **d: events.append((kind, d)))
+    robot = SimpleNamespace(geometry=g, modules={}, event=lambda kind, **d: events.append((kind, d)),
+                            simulator=None, has=lambda role: False)
     robot.module = lambda role: {"odometer": odo, "colour_filter": colour}[role]
     c = TwoSensorCorrector(**settings)
     c.bind(robot)
@@ -145,3 +146,15 @@ def test_pausing_owners_and_enabled():
     c.resume("b")
     assert c.active
     assert not TwoSensorCorrector(enabled=False).active
+
+
+def test_uncorrected_is_the_odometer_as_if_the_corrector_were_off():
+    # a heading and a position fix; the odometer then integrates on from the corrected pose
+    c, est, _, _ = drive_north(4.0, Pose(45.72, 17.24, 0.0))
+    _, alone, _, _ = drive_north(4.0, Pose(45.72, 17.24, 0.0), enabled=False)
+    assert c.corrections == 1 and est.distance_to(alone) > 1.0
+    raw = c.uncorrected(est)
+    assert (raw.x_cm, raw.y_cm) == pytest.approx((alone.x_cm, alone.y_cm), abs=1e-6)
+    assert wrap180(raw.theta_deg - alone.theta_deg) == pytest.approx(0.0, abs=1e-6)
+    c.reset()                         # a new run: nothing to undo
+    assert c.uncorrected(est) == est
