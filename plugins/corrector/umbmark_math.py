@@ -28,12 +28,23 @@ def from_start_frame(start: Pose, forward: float, right: float) -> tuple[float, 
     return forward * math.sin(t) + right * math.cos(t), forward * math.cos(t) - right * math.sin(t)
 
 
-def return_error(true_start: Pose, true_end: Pose, est_start: Pose, est_end: Pose) -> tuple[float, float]:
-    """ε = true − estimated return position, each relative to its own start (field axes of the
-    estimated start heading). With est_start == true_start it is true_end − est_end."""
+def return_error(true_start: Pose, true_end: Pose, est_start: Pose, est_end: Pose,
+                 axes: Pose | None = None) -> tuple[float, float]:
+    """ε = true − estimated return position, each relative to its own start, on the field axes
+    of the estimated start heading (or of `axes`' heading). With est_start == true_start it is
+    true_end − est_end."""
     tf, tr = in_start_frame(true_start, true_end)
     ef, er = in_start_frame(est_start, est_end)
-    return from_start_frame(est_start, tf - ef, tr - er)
+    return from_start_frame(axes or est_start, tf - ef, tr - er)
+
+
+def field_return_error(true_start: Pose, true_end: Pose, est_start: Pose, est_end: Pose) -> tuple[float, float]:
+    """ε for an estimate held in the field frame (corrected from gridlines): how much more the
+    estimate is off at the end than at the start, (true − est)_end − (true − est)_start, field
+    axes. A start heading error then costs nothing (it would turn the whole displacement in
+    `return_error`); with est_start == true_start both are true_end − est_end."""
+    return ((true_end.x_cm - est_end.x_cm) - (true_start.x_cm - est_start.x_cm),
+            (true_end.y_cm - est_end.y_cm) - (true_start.y_cm - est_start.y_cm))
 
 
 def centre_of_gravity(errors) -> tuple[float, float]:
