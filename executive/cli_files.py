@@ -256,7 +256,8 @@ def load_run_files(mission: str, robot: str, registry, *, instructions: str | No
             errors.extend(exc.errors)
     if loaded.get("faults") and loaded.get("mission") is not None:
         try:
-            check_nodes(loaded["faults"], mission_node_names(loaded["mission"]), faults)
+            check_nodes(loaded["faults"], mission_node_names(loaded["mission"]), faults,
+                        has_link=loaded.get("config") is None or "link" in loaded["config"].modules)
         except SourceErrors as exc:
             errors.extend(exc.errors)
     if errors:

@@ -48,7 +48,11 @@ KINDS = {
     "launcher_jam": ((), "the launcher jams: its motors (m1, m2) do not turn"),
     "sensor_delay": ((Setting("delay_s", "float", 0.2, "s", "how old every reading is", min=0.0, max=10.0),),
                      "the driver answers late (a slow brick agent): every reading is delay_s old"),
+    "link_loss": ((), "the ground-station link is lost: nothing arrives, nothing is sent (a robot with a link)"),
+    "link_delay": ((Setting("delay_s", "float", 0.5, "s", "how late every message arrives", min=0.0, max=30.0),),
+                   "the ground-station link is slow: both ways, every message is delay_s late"),
 }
+LINK_KINDS = ("link_loss", "link_delay")
 TOP = ("faults", "description")
 FAULT_KEYS = ("name", "kind", "start", "duration_s", "probability")
 START_KEYS = ("at_s", "node", "after_s", "rate_per_s")
@@ -80,6 +84,7 @@ class FaultSpec:
     after: float = 0.0
     rate_per_s: float | None = None
     node_where: Where | None = None  # where the file names the node
+    where: Where | None = None       # where the fault is in its file
 
 
 # -- the file -------------------------------------------------------------------------
@@ -131,7 +136,7 @@ def _fault(item, w: Where, path: str, errors: list) -> FaultSpec | None:
     start = _start(item.get("start"), where_value(item, "start", path), path, errors)
     if duration is None or start is None:
         return None
-    return FaultSpec(v["name"], kind, settings, duration, v["probability"], **start)
+    return FaultSpec(v["name"], kind, settings, duration, v["probability"], where=w, **start)
 
 
 def _range(body: dict, key: str, path: str, errors: list, default: float = 1.0) -> Range | None:
@@ -182,8 +187,13 @@ def _start(body, w: Where, path: str, errors: list) -> dict | None:
     return {"rate_per_s": float(rate)}
 
 
-def check_nodes(specs: list[FaultSpec], node_names: list[str], path: str) -> None:
-    """Node-started faults must name a node of the mission."""
+def check_nodes(specs: list[FaultSpec], node_names: list[str], path: str, has_link: bool = True) -> None:
+    """Node-started faults must name a node of the mission; link faults need a robot with a link."""
+    no_link = [s for s in specs if s.kind in LINK_KINDS and not has_link]
+    if no_link:
+        raise SourceErrors([s.where.error(f"fault '{s.name}' acts on the ground-station link, and the robot "
+                                          "has none (a config with a link: missions/robots/sim-link.yaml)")
+                            for s in no_link])
     bad = [s for s in specs if s.node is not None and s.node not in node_names]
     if bad:
         raise SourceErrors([(s.node_where or Where(path)).error(
@@ -221,11 +231,15 @@ class FaultPlan:
         self.last_tacho: dict = {}
         self.frames: list = []
         self.nodes: dict = {}
+        self.link, self.link_state = None, (False, 0.0)
 
-    def watch(self, root) -> None:
-        """The mission's nodes, for faults that start at one."""
+    def watch(self, root, link=None) -> None:
+        """The mission's nodes, for faults that start at one; the robot's link (a Link, or
+        None), for link faults."""
         wanted = {s.node for s in self.present if s.node is not None}
         self.nodes = {n.name: n for n in root.iterate() if n.name in wanted}
+        self.link = link
+        self.link_state = (False, 0.0)
 
     def _due(self, now: float, dt: float) -> list[FaultSpec]:
         running = {a.spec.name for a in self.active}
@@ -258,6 +272,15 @@ class FaultPlan:
             self.active.append(_Active(s, now + duration))
             self.struck.append({"name": s.name, "kind": s.kind, "t": round(now, 6), "duration_s": round(duration, 6)})
             self._event("fault", name=s.name, fault=s.kind, until=round(now + duration, 6), **s.settings)
+        self._impair_link()
+
+    def _impair_link(self) -> None:
+        links = [a.spec for a in self.active if a.spec.kind in LINK_KINDS]
+        state = (any(s.kind == "link_loss" for s in links),
+                 max((s.settings["delay_s"] for s in links if s.kind == "link_delay"), default=0.0))
+        if state != self.link_state and self.link is not None:
+            self.link.impair(*state)
+        self.link_state = state
 
     def _event(self, kind: str, **data) -> None:
         if self.emit is not None:

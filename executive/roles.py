@@ -535,6 +535,11 @@ class Link(Module, ABC):
         """A mission item the ground station asked to jump to, once; else None."""
         return None
 
+    def impair(self, lost: bool, delay_s: float) -> None:
+        """A link fault (executive/faults.py), from now on: while `lost` nothing arrives and
+        nothing is sent; with `delay_s` both ways arrive that late; (False, 0) ends it.
+        A link that cannot be impaired ignores it."""
+
     def jump_pending(self) -> bool:
         """True while a jump is asked for and not yet taken."""
         return False

@@ -20,7 +20,7 @@ from py_trees.common import Status
 from .clock import PacedClock, SimClock, WallClock
 from .config import RobotConfig
 from .coverage import CoverageVisitor
-from .faults import FaultPlan
+from .faults import LINK_KINDS, FaultPlan
 from .priority import raise_priority, restore as restore_priority
 from .driver import OnSimulatedWorld
 from .roles import SERVICE_ORDER, SimulatedDriver
@@ -262,6 +262,8 @@ class Runner:
         self.recorder.clock = self.clock
         self.robot = build_robot(self.config, self.clock, overrides=self.overrides,
                                  world_driver=self.world_driver, emit=self.recorder.emit)
+        if self.fault_specs:
+            self._check_link_faults()
         # a robot that cannot be made (a taken port, a bad setting) leaves an earlier trace alone
         self.recorder.trace = Trace.open(self.trace_path)
         self.tree = py_trees.trees.BehaviourTree(self.root)
@@ -269,7 +271,7 @@ class Runner:
         self.faults = None
         if self.fault_specs:
             self.faults = FaultPlan(self.fault_specs, self.seed or 0, emit=self.recorder.emit)
-            self.faults.watch(self.root)
+            self.faults.watch(self.root, self.robot.module("link") if self.robot.has("link") else None)
         self.tree.visitors.append(self.coverage)
         self.services = service_schedule(self.robot, self.config)
         self.status, self.reason, self.errors = Status.INVALID, "", []
@@ -279,6 +281,16 @@ class Runner:
         self.interrupted = False
         self.start_known = False
         self.given = _GivenValues(None, [])
+
+    def _check_link_faults(self) -> None:
+        """Link faults need a link to act on: a robot without one is bad input."""
+        if self.robot.has("link"):
+            return
+        names = [s.name for s in self.fault_specs if s.kind in LINK_KINDS]
+        if names:
+            raise IStallionError(f"fault '{names[0]}' acts on the ground-station link, and robot "
+                                 f"'{self.config.name}' has none (a config with a link: "
+                                 "missions/robots/sim-link.yaml)")
 
     def _start(self) -> None:
         """Bring the robot up: devices, blackboard, instructions, the tree's setup."""
@@ -368,9 +380,14 @@ class Runner:
         elif visitors:  # BehaviourTree.tick without its whole-tree pass for full visitors (none here)
             for v in visitors:
                 v.initialise()
-            for node in root.tick():
-                for v in visitors:
-                    v.run(node)   # what node.visit(v) does
+            if len(visitors) == 1:  # the usual case (coverage): one call per node ticked
+                run = visitors[0].run
+                for node in root.tick():
+                    run(node)     # what node.visit(v) does
+            else:
+                for node in root.tick():
+                    for v in visitors:
+                        v.run(node)
             for v in visitors:
                 v.finalise()
             tree.count += 1

@@ -156,3 +156,41 @@ def test_the_kit_runs_a_mission_with_faults(pytester):
             assert result.faults[0]["kind"] == "motor_stall" and result.faults[0]["t"] == 1.0
     """)
     pytester.runpytest("-p", "no:randomly").assert_outcomes(passed=1)
+
+
+LINK_ROBOT = os.path.join(ROOT, "missions", "robots", "sim-link.yaml")
+
+
+@pytest.mark.parametrize("fault, lost_in, regained_in, counted", [
+    # lost for 4 s: the ground station's heartbeats stop arriving, the link is lost after its
+    # 3 s timeout and regained with the first heartbeat after the fault
+    ("{kind: link_loss, start: {at_s: 1}, duration_s: 4}", (3.0, 5.0), (5.0, 6.5), "fault_dropped_in"),
+    # 4 s late for 6 s: the same silence, but what was sent arrives, 4 s on
+    ("{kind: link_delay, delay_s: 4, start: {at_s: 1}, duration_s: 6}", (3.0, 5.0), (5.0, 6.0), "fault_delayed"),
+])
+def test_link_faults_on_a_real_link(tmp_path, fault, lost_in, regained_in, counted):
+    mission = tmp_path / "m.yaml"
+    mission.write_text("mission: m\nblackboard: {start_corner: 0}\n"
+                       "root: {sequence: {children: [wait_for_start: {}, wait: {seconds: 9}]}}\n")
+    ins = tmp_path / "i.yaml"
+    ins.write_text("parameters: {start_corner: 1}\n")
+    faults = tmp_path / "f.yaml"
+    faults.write_text(f"faults:\n  - {fault}\n")
+    out = tmp_path / "o"
+    assert main(["sim", str(mission), "--robot", LINK_ROBOT, "--instructions", str(ins), "--out", str(out),
+                 "--faults", str(faults)]) == 0
+    events = [json.loads(line) for line in (out / "trace.jsonl").read_text().splitlines()]
+    times = {e["kind"]: e["t"] for e in events if e.get("kind") in ("link_lost", "link_regained")}
+    assert lost_in[0] < times["link_lost"] < lost_in[1], times
+    assert regained_in[0] <= times["link_regained"] < regained_in[1], times
+    stats = next(e for e in events if e.get("kind") == "link_stats")
+    assert stats[counted] > 0
+
+
+def test_a_link_fault_needs_a_robot_with_a_link(tmp_path, capsys):
+    faults = tmp_path / "f.yaml"
+    faults.write_text("faults:\n  - {kind: link_loss, start: {at_s: 1}}\n")
+    assert main(["sim", SQUARE, "--robot", MINIMAL, "--faults", str(faults), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert f"{faults}:2:5: fault 'link_loss' acts on the ground-station link, and the robot has none" in err
+    assert not (tmp_path / "o" / "trace.jsonl").exists()

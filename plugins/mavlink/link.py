@@ -52,7 +52,8 @@ XY_SCALES = {"auto": "auto", "mavlink": "1e4", "mavproxy": "1e7"}   # link setti
 SECURITY_REPORT_S = 1.0      # at most one link_rejected event per second of executive time
 STATS_TRACED = ("messages_in", "messages_out", "bad_data", "signing_rejected", "signing_unsigned_rejected",
                 "signing_bad_signature", "signing_replayed", "param_set_rejected", "uploads_ok",
-                "uploads_failed", "commands", "service_capped")
+                "uploads_failed", "commands", "service_capped", "fault_dropped_in", "fault_dropped_out",
+                "fault_delayed")
 
 
 @dataclass(frozen=True)
@@ -142,6 +143,7 @@ class MavlinkLink(Link):
 
     def _reset_state(self) -> None:
         self.vehicle = None
+        self._impairment = (False, 0.0)  # a link fault (impair) in force
         self._gcs = None                # the in-process GroundStation of deliver()
         self._key: bytes | None = None
         self._bb: LinkBlackboard | None = None
@@ -277,6 +279,7 @@ class MavlinkLink(Link):
                                             self.robot.simulator is not None)
         vehicle.fire_check = lambda count: self._fire.check(count, self._hold.waiting_for_start)
         self.vehicle = vehicle
+        vehicle.impair(*self._impairment)
         addr = vehicle.bound_address()
         self.robot.event("link_open", url=st["url"], port=addr[1] if addr else None,
                          signed=self._key is not None, parameters=len(bb.specs),
@@ -453,6 +456,11 @@ class MavlinkLink(Link):
             self.vehicle.statustext(event_severity(kind, data), event_text(kind, data))
         except Exception:               # the event matters more than its STATUSTEXT
             log.debug("STATUSTEXT for %s failed", kind, exc_info=True)
+
+    def impair(self, lost: bool, delay_s: float) -> None:
+        self._impairment = (lost, delay_s)
+        if self.vehicle is not None:
+            self.vehicle.impair(lost, delay_s)
 
     # ---- the end ----------------------------------------------------------------------
 

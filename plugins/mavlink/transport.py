@@ -12,6 +12,7 @@ import errno
 import logging
 import socket
 
+from .impairment import Impairment
 from .wire import DIALECT, mavlink, mavutil
 
 log = logging.getLogger("istallion.mavlink")
@@ -39,6 +40,11 @@ class Transport:
             # pymavlink's write sends to conn.clients: from now on the set kept here
             self.conn.timeout = 0
             self.conn.clients = set()
+        # link faults act on the datagrams both ways: what is sent goes through _send
+        self._conn_write = self.conn.write
+        self._impair = Impairment(self._recv_raw, self._write_to, stats)
+        if self._datagrams:
+            self.conn.write = self._send
 
     def read(self):
         """The next message, a BAD_DATA, PARTIAL (bytes read, no frame yet) or None
@@ -71,15 +77,53 @@ class Transport:
             return None
 
     def _recv(self) -> bytes:
+        if self._impair.active:
+            data, self._last_addr = self._impair.receive(self._last_addr)
+            return data
+        data, addr = self._recv_raw()
+        if addr is not None:
+            self._last_addr = addr
+        return data
+
+    def _recv_raw(self) -> tuple[bytes, object]:
+        """(a datagram, its sender: None for a connection with one peer) or (b"", None)."""
         if not self._server:
-            return self.conn.recv()
+            return self.conn.recv(), None
         try:
-            data, self._last_addr = self.conn.port.recvfrom(UDP_MAX)
+            return self.conn.port.recvfrom(UDP_MAX)
         except OSError as exc:
             if exc.errno in (errno.EAGAIN, errno.EWOULDBLOCK, errno.ECONNREFUSED):
-                return b""
+                return b"", None
             raise
-        return data
+
+    # ---- link faults --------------------------------------------------------------
+
+    def impair(self, lost: bool, delay_s: float) -> None:
+        """A link fault from now on (lost: nothing arrives or leaves; delay_s: both ways
+        that late); (False, 0) ends it. UDP connections only."""
+        self._impair.lost, self._impair.delay_s = lost, delay_s
+
+    def set_time(self, now: float) -> None:
+        """The link's time, each service: held datagrams due now are sent."""
+        self._impair.release(now)
+
+    def _send(self, buf) -> None:
+        if self._impair.active:
+            self._impair.send(bytes(buf), frozenset(self.conn.clients) if self._server else None)
+        else:
+            self._conn_write(buf)
+
+    def _write_to(self, buf, destinations) -> None:
+        """Send to the destinations a held datagram had when it was sent."""
+        if destinations is None:
+            self._conn_write(buf)
+            return
+        clients = self.conn.clients
+        self.conn.clients = set(destinations)
+        try:
+            self._conn_write(buf)
+        finally:
+            self.conn.clients = clients
 
     # ---- who a listening UDP vehicle sends to ---------------------------------------
 

@@ -143,6 +143,7 @@ class Vehicle:
         if telemetry.t0 is None:
             telemetry.t0 = now
         self._stats["service_calls"] += 1
+        self._transport.set_time(now)
         self._transport.expire(now, self.options.ground_station_timeout_s)
         handled = self._read_messages(now)
         self._missions.poll(now)
@@ -257,6 +258,10 @@ class Vehicle:
     def bound_address(self) -> tuple[str, int] | None:
         """(host, port) a UDP vehicle listens on (udpin:HOST:0 picks a free port), else None."""
         return self._transport.bound_address()
+
+    def impair(self, lost: bool, delay_s: float) -> None:
+        """A link fault (executive/faults.py) on the connection, from now on."""
+        self._transport.impair(lost, delay_s)
 
     def close(self) -> None:
         self._transport.close()
