@@ -15,7 +15,6 @@ from .errors import IStallionError
 
 # one node's counts: [ticks, successes, failures, running, first_t, last_t]
 _TICKS, _SUCCESS, _FAILURE, _RUNNING, _FIRST, _LAST = range(6)
-_STATUS_COLUMN = {Status.SUCCESS: _SUCCESS, Status.FAILURE: _FAILURE, Status.RUNNING: _RUNNING}
 FIELDS = ("ticks", "success", "failure", "running", "first_t", "last_t")
 
 
@@ -26,20 +25,27 @@ class CoverageVisitor(py_trees.visitors.VisitorBase):
     def __init__(self, root, now: Callable[[], float]):
         super().__init__(full=False)
         self.nodes = list(root.iterate())  # the trace's start-line order
-        self._row = {id(node): k for k, node in enumerate(self.nodes)}
         self.counts: list[list] = [[0, 0, 0, 0, None, None] for _ in self.nodes]
+        self._row = {id(node): row for node, row in zip(self.nodes, self.counts)}
         self._now = now
+        self._t = 0.0
+
+    def initialise(self) -> None:
+        self._t = self._now()  # the tick's time, read once (this runs for every node ticked)
 
     def run(self, behaviour) -> None:
-        row = self.counts[self._row[id(behaviour)]]
-        t = self._now()
+        row = self._row[id(behaviour)]
         row[_TICKS] += 1
-        column = _STATUS_COLUMN.get(behaviour.status)
-        if column is not None:
-            row[column] += 1
+        status = behaviour.status
+        if status is Status.RUNNING:
+            row[_RUNNING] += 1
+        elif status is Status.SUCCESS:
+            row[_SUCCESS] += 1
+        elif status is Status.FAILURE:
+            row[_FAILURE] += 1
         if row[_FIRST] is None:
-            row[_FIRST] = t
-        row[_LAST] = t
+            row[_FIRST] = self._t
+        row[_LAST] = self._t
 
     def report(self) -> list[dict]:
         """Per node, in the start line's order: name and the counts."""

@@ -27,7 +27,7 @@ def _tree():
 def test_the_visitor_counts_what_each_tick_reached():
     root = _tree()
     tree = py_trees.trees.BehaviourTree(root)
-    clock = iter([0.5, 0.5, 0.5, 1.5, 1.5, 1.5, 2.5, 2.5, 2.5])
+    clock = iter([0.5, 1.5, 2.5])  # read once a tick
     visitor = CoverageVisitor(root, lambda: next(clock))
     tree.visitors.append(visitor)
     for _ in range(3):
