@@ -143,21 +143,12 @@ def test_a_reference_reads_the_value_the_run_started_with(tmp_path):
 
 
 def test_on_a_real_robot_truth_objectives_are_unknown_and_do_not_pass_for_met(tmp_path):
-    from executive import Driver, SensorFrame
     from executive.config import robot_config_from_dict
     from executive.runtime import Runner
+    from fakes import Hardware as Robot
 
-    class Hardware(Driver):   # no simulator behind it: no ground truth
+    class Hardware(Robot):   # no simulator behind it: no ground truth
         NAME = "hardware-fake"
-
-        def read(self):
-            return SensorFrame()
-
-        def command(self, speeds):
-            pass
-
-        def stop_all(self):
-            pass
 
         def stats(self):
             return {"shots": 3, "hits": 3, "collisions": 0}   # what a robot cannot know: never trusted

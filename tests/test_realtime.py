@@ -4,11 +4,11 @@ import json
 import os
 import time
 
-from executive import Driver, SensorFrame
 from executive.cli import main
 from executive.clock import PacedClock, SimClock, WallClock
 from executive.config import robot_config_from_dict
 from executive.runtime import Runner
+from fakes import Hardware
 from test_runtime import REG, config, mission, run
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -56,21 +56,6 @@ def test_sim_realtime_is_the_same_run(tmp_path):
     assert b.pop("scheduling").startswith(("SCHED_FIFO", "normal ("))  # only the paced loop has one
     assert a == b
     assert json.loads((paced / "trace.jsonl").read_text().splitlines()[0])["simulated"] is True
-
-
-class Hardware(Driver):
-    """A driver that does not simulate: a real robot's."""
-
-    NAME = "hardware"
-
-    def read(self):
-        return SensorFrame()
-
-    def command(self, speeds):
-        pass
-
-    def stop_all(self):
-        pass
 
 
 REG.add_module(Hardware)
