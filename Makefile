@@ -41,7 +41,7 @@ sim: $(STAMP)
 	$(VENV)/bin/istallion sim $(MISSION) --seed $(SEED) --out out/$(basename $(notdir $(MISSION)))
 
 bench: $(STAMP)
-	for b in benchmarks/*.py; do echo "== $$b"; $(PY) $$b || exit 1; done
+	for b in benchmarks/[!_]*.py; do echo "== $$b"; $(PY) $$b || exit 1; done
 
 # the long fuzz of the file loaders (tests/test_fuzz_files.py runs a bounded one in `make test`)
 FUZZ_CASES ?= 4000

@@ -13,8 +13,6 @@ table, then one JSON object on the last line.
 from __future__ import annotations
 
 import argparse
-import contextlib
-import io
 import json
 import os
 import sys
@@ -27,6 +25,8 @@ sys.path.insert(0, REPO)
 MISSION = os.path.join(REPO, "missions", "competition.yaml")
 ROBOTS = os.path.join(REPO, "missions", "robots")
 FIELD = os.path.join(REPO, "missions", "fields", "default.yaml")
+
+from _sweep import sweep_json  # noqa: E402
 # choice: the modules of sim-design.yaml it swaps in
 CHOICES = {"end-of-step odometer": ("odometer",), "batch filters": ("ultrasonic_filter", "colour_filter"),
            "y-first path": ("pathfinder",), "swap-axes avoider": ("obstacle_avoider",)}
@@ -50,16 +50,8 @@ def configs(tmp: str) -> dict[str, str]:
 
 
 def sweep(robot: str, n: int, jobs: int, out: str, randomized: bool) -> dict:
-    from executive.cli import main
-
-    args = ["sweep", MISSION, "-n", str(n), "--jobs", str(jobs), "--robot", robot, "--out", out, "-q",
-            "--min-success", "0"] + (["--set", "driver.randomize=true"] if randomized else ["--field", FIELD])
-    with contextlib.redirect_stdout(io.StringIO()):
-        code = main(args)
-    if code not in (0, 1):
-        raise SystemExit(f"sweep {' '.join(args)} exited {code}")
-    with open(os.path.join(out, "sweep.json"), encoding="utf-8") as fh:
-        return json.load(fh)
+    return sweep_json([MISSION, "-n", str(n), "--jobs", str(jobs), "--robot", robot]
+                      + (["--set", "driver.randomize=true"] if randomized else ["--field", FIELD]), out)
 
 
 def main() -> None:

@@ -26,22 +26,13 @@ REPO = os.path.dirname(HERE)
 sys.path.insert(0, REPO)
 MISSION = os.path.join(REPO, "missions", "competition.yaml")
 
+from _sweep import sweep_json  # noqa: E402
+
 
 def sweep(n: int, jobs: int, seed: int, faults: str | None, out: str) -> dict:
-    """One sweep, in this process (the command line's own code); its sweep.json."""
-    import contextlib
-    import io
-
-    from executive.cli import main
-
-    args = ["sweep", MISSION, "-n", str(n), "--jobs", str(jobs), "--seed", str(seed), "--out", out, "-q",
-            "--min-success", "0"] + (["--faults", faults] if faults else [])
-    with contextlib.redirect_stdout(io.StringIO()):
-        code = main(args)
-    if code not in (0, 1):
-        raise SystemExit(f"sweep {' '.join(args)} exited {code}")
-    with open(os.path.join(out, "sweep.json"), encoding="utf-8") as fh:
-        return json.load(fh)
+    """One sweep of the competition, with the faults of a file or none; its sweep.json."""
+    return sweep_json([MISSION, "-n", str(n), "--jobs", str(jobs), "--seed", str(seed)]
+                      + (["--faults", faults] if faults else []), out)
 
 
 def row(name: str, s: dict) -> dict:
