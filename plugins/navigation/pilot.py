@@ -179,7 +179,7 @@ class WatchfulTrip(Trip):
         self.reason = ""
         self.state = LEG
         self.leg: Optional[Leg] = None
-        self.leg_start: Point = (0.0, 0.0)
+        self.straight_on = 0.0  # how far the plan goes on straight past this leg (set with the leg)
         self.detections = 0
         self.echo = EchoFilter(self.st["echo_window"], self.st["no_echo_cm"])
         self.jam = JamDetector(self.st["jam_travel_cm"], self.st["jam_band_cm"], self.st["jam_range_cm"])
@@ -258,8 +258,9 @@ class WatchfulTrip(Trip):
                     self.status = Status.SUCCESS
                     return 0.0, 0.0
                 point = self.plan[0][0]
-                self.leg_start = (pose.x_cm, pose.y_cm)
-                self.leg = self.pilot.navigator.leg(self.leg_start, point)
+                start = (pose.x_cm, pose.y_cm)
+                self.leg = self.pilot.navigator.leg(start, point)
+                self.straight_on = straight_on_cm(start, self.plan)  # the plan changes only with a new leg
                 self._last_pos = None
             left, right, done = self.leg.step(pose)
             if not done:
@@ -289,7 +290,7 @@ class WatchfulTrip(Trip):
                               f"{self.jam.echo_cm:g} cm (pushing against something)")
         if self.walls.push(pose, echo, self._field_cm()):
             return self._bumped(pose)
-        remaining = self.leg.remaining_cm(pose) + straight_on_cm(self.leg_start, self.plan)
+        remaining = self.leg.remaining_cm(pose) + self.straight_on
         if distance is not None and in_the_way(distance, remaining, self.st["obstacle_cm"],
                                                self.pilot.sensor_offset_cm, self.st["clearance_cm"]):
             return self._detected(pose, distance, now)

@@ -134,27 +134,6 @@ class _Wheels:
         self.speeds = (0.0, 0.0)
         self.set_poses: list[tuple[Pose, Pose]] = []   # (before, after) of each set_pose
 
-    @property
-    def pose(self) -> Pose:
-        return self._robot.pose
-
-    @property
-    def geometry(self):
-        return self._robot.geometry
-
-    @property
-    def clock(self):
-        return self._robot.clock
-
-    def module(self, role: str):
-        return self._robot.module(role)
-
-    def has(self, role: str) -> bool:
-        return self._robot.has(role)
-
-    def event(self, kind: str, **data) -> None:
-        self._robot.event(kind, **data)
-
     def set_pose(self, pose: Pose) -> None:
         self.set_poses.append((self._robot.pose, pose))
         self._robot.set_pose(pose)
