@@ -19,7 +19,7 @@ from .roles import (ROLE_CLASSES, ROLES, BallLauncher, ColourFilter, Detour, Dri
                     ObstacleAvoider, OdometryCorrector, Odometer, Pathfinder, Pilot, Routine,
                     RunsOnSimulatedWorld, ShotRun, SimulatedDriver, Situation, Trip, UltrasonicFilter,
                     UltrasonicLocalizer)
-from .yamlsrc import Where, load_file, plain, where_item, where_key, where_of, where_value
+from .yamlsrc import Where, file_identity, load_file, plain, where_item, where_key, where_of, where_value
 
 __all__ = [
     "Status", "Behaviour", "Clock", "SimClock", "WallClock", "RobotConfig", "load_robot_config",
@@ -34,6 +34,6 @@ __all__ = [
     "ObstacleAvoider", "OdometryCorrector", "Odometer", "Pathfinder", "Pilot", "Routine",
     "RunsOnSimulatedWorld", "ShotRun", "SimulatedDriver", "Situation", "Trip", "UltrasonicFilter",
     "UltrasonicLocalizer",
-    "Where", "load_file", "where_item", "where_key", "where_value", "where_of", "plain",
+    "Where", "file_identity", "load_file", "where_item", "where_key", "where_value", "where_of", "plain",
 ]
 __version__ = "0.1.0"

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 from .coverage import merge as merge_coverage, summarize as coverage_summary
 from .errors import IStallionError
+from .yamlsrc import file_identity
 
 
 @dataclass(frozen=True)
@@ -105,14 +106,6 @@ def run_trial(spec: TrialSpec) -> dict:
 _LOADED: dict[tuple, tuple] = {}
 
 
-def _identity(path: str) -> tuple | None:
-    try:
-        st = os.stat(path)
-    except (OSError, ValueError):
-        return None
-    return st.st_dev, st.st_ino, st.st_size, st.st_mtime_ns
-
-
 def _loaded(spec: TrialSpec):
     """The trial's mission and robot config, loaded once per process and sweep; each trial
     gets its own copy of the mission's initial blackboard values."""
@@ -124,9 +117,9 @@ def _loaded(spec: TrialSpec):
     from .faults import load_faults
     from .substitute import substitutions_file
 
-    key = (spec.mission, _identity(spec.mission), spec.robot, _identity(spec.robot), spec.substitute or "",
-           _identity(spec.substitute) if spec.substitute else 0, spec.faults or "",
-           _identity(spec.faults) if spec.faults else 0)
+    key = (spec.mission, file_identity(spec.mission), spec.robot, file_identity(spec.robot), spec.substitute or "",
+           file_identity(spec.substitute) if spec.substitute else 0, spec.faults or "",
+           file_identity(spec.faults) if spec.faults else 0)
     loaded = _LOADED.get(key) if None not in key else None
     if loaded is None:
         registry = default_registry()

@@ -247,15 +247,23 @@ _CACHE: dict[tuple, object] = {}   # (path, file identity) -> parsed document, t
 _CACHE_SIZE = 8
 
 
+def file_identity(path: str) -> tuple | None:
+    """What changes when a regular file is replaced or written (device, inode, size,
+    modification time); None for anything else or a path that cannot be read. Caches of
+    what was loaded from a file key on it."""
+    try:
+        st = os.stat(path)
+    except (OSError, ValueError):
+        return None
+    return (st.st_dev, st.st_ino, st.st_size, st.st_mtime_ns) if stat.S_ISREG(st.st_mode) else None
+
+
 def load_file(path: str):
     """A file parsed (load_text): `validate` and `sim` read a file twice (its kind, then
     as that kind), and parsing is the slow part, so the last few are kept, by path and
     the file's identity, and handed out as copies."""
-    try:
-        st = os.stat(path)
-        key = (path, st.st_dev, st.st_ino, st.st_size, st.st_mtime_ns) if stat.S_ISREG(st.st_mode) else None
-    except (OSError, ValueError):
-        key = None
+    ident = file_identity(path)
+    key = (path, *ident) if ident is not None else None
     if key is None or key not in _CACHE:
         doc = load_text(read_text(path), path)
         if key is None:

@@ -40,11 +40,11 @@ problem found, each at FILE:LINE:COL of the offending key or value;
 from __future__ import annotations
 
 import math
-import os
 from dataclasses import dataclass
 
 from executive import (TILE_CM, Pose, Setting, SourceError, SourceErrors, Where, check_mapping, corner_transform,
-                       did_you_mean, load_file, plain, where_item, where_key, where_of, where_value, wrap360)
+                       did_you_mean, file_identity, load_file, plain, where_item, where_key, where_of, where_value,
+                       wrap360)
 
 # The diagonal fractions a random start is drawn between (of one tile).
 START_DIAGONAL_LO = 0.3
@@ -444,19 +444,11 @@ _LOADED: dict[str, tuple] = {}   # path -> (the file's identity, its Field): the
 _LOADED_SIZE = 8
 
 
-def _identity(path: str) -> tuple | None:
-    try:
-        st = os.stat(path)
-    except (OSError, ValueError):
-        return None
-    return st.st_dev, st.st_ino, st.st_size, st.st_mtime_ns
-
-
 def load_field(path: str) -> Field:
     """The field of a file; SourceErrors with every problem when it is not valid.
     Every run loads its field: one loaded before from the same, unchanged file is
     handed out again (a Field is immutable)."""
-    ident = _identity(path)
+    ident = file_identity(path)
     known = _LOADED.get(path)
     if ident is not None and known is not None and known[0] == ident:
         return known[1]
