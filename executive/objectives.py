@@ -179,6 +179,15 @@ def unmet_reason(results: list[dict]) -> str:
     return "objectives not met: " + "; ".join(r["text"] for r in bad) if bad else ""
 
 
+def verdict(tree_succeeded: bool, tree_reason: str, results: list[dict]) -> tuple[bool, str]:
+    """A run's (success, reason): the tree's SUCCESS and no objective known to be unmet; a
+    tree that succeeded with objectives unmet says which (`…, but objectives not met: …`)."""
+    why = unmet_reason(results)
+    if tree_succeeded and why:
+        return False, f"{tree_reason}, but {why}"
+    return tree_succeeded, tree_reason
+
+
 def with_defaults(objectives: list[Objective], *, pose_error_cm: float | None = None,
                   default_pose_error_cm: float | None = None, min_hits: int | None = None) -> list[Objective]:
     """A sweep's objectives: the mission's, `pose_error_cm` / `min_hits` replacing (or adding)

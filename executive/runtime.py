@@ -27,7 +27,7 @@ from .roles import SERVICE_ORDER, SimulatedDriver
 from .errors import DriverError, IStallionError, Stopped
 from .mission import Mission
 from .nodes import ClockTimeout
-from .objectives import Facts, home_point, judge, time_limit_of, unmet_reason
+from .objectives import Facts, home_point, judge, time_limit_of, unmet, verdict
 from .ports import Ref
 from .frame import MOTORS
 from .geometry import TILE_CM
@@ -70,7 +70,7 @@ class RunResult:
     @property
     def success(self) -> bool:
         """The tree succeeded and no objective is known to be unmet."""
-        return self.status == "SUCCESS" and not any(o["met"] is False for o in self.objectives)
+        return self.status == "SUCCESS" and not unmet(self.objectives)
 
 
 _ZERO = {m: 0.0 for m in MOTORS}
@@ -424,7 +424,7 @@ class Runner:
         for m in robot.modules.values():
             step(f"{_module(m)} finish()", lambda m=m: m.finish(self.status.name, self.reason))
         limit = time_limit_of(root)
-        judged = {"success": self.status == Status.SUCCESS and not any(o["met"] is False for o in self.judged),
+        judged = {"success": self.status == Status.SUCCESS and not unmet(self.judged),
                   "objectives": self.judged, "time_limit": limit.record() if limit else None}
         step("the trace's end line",
              lambda: self.recorder.end(now, self.status.name, self.reason, self.ticks, self.stats, self.errors,
@@ -447,9 +447,7 @@ class Runner:
                       limit=limit.record() if limit else None)
         self.facts = facts
         judged = judge(self.objectives, facts)
-        why = unmet_reason(judged)
-        if why and self.status == Status.SUCCESS:
-            self.reason = f"{self.reason}, but {why}"
+        _, self.reason = verdict(self.status == Status.SUCCESS, self.reason, judged)
         return judged
 
     def _close(self) -> None:

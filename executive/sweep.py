@@ -54,7 +54,7 @@ DEFAULT_MAX_ERROR_CM = 5.0
 def run_trial(spec: TrialSpec) -> dict:
     """One simulated run; returns its record (runs in a worker process)."""
     from .geometry import pose_error
-    from .objectives import judge, unmet, unmet_reason, with_defaults
+    from .objectives import judge, verdict, with_defaults
     from .runtime import Runner
 
     mission, config, faults = _loaded(spec)
@@ -86,9 +86,7 @@ def run_trial(spec: TrialSpec) -> dict:
     rec["tree_success"], rec["tree_reason"] = result.status == "SUCCESS", result.tree_reason
     judged = judge(objectives, result.facts) if result.facts is not None else result.objectives
     rec["objectives"] = [{k: o[k] for k in ("name", "required", "value", "met")} for o in judged]
-    rec["success"] = rec["tree_success"] and not unmet(judged)
-    why = unmet_reason(judged)
-    rec["reason"] = f"{result.tree_reason}, but {why}" if rec["tree_success"] and why else result.tree_reason
+    rec["success"], rec["reason"] = verdict(rec["tree_success"], result.tree_reason, judged)
     rec["time_limit"] = result.time_limit
     if result.faults is not None:
         rec["faults"] = sorted({f["name"] for f in result.faults})  # the ones that struck this trial

@@ -163,3 +163,14 @@ def test_on_a_real_robot_truth_objectives_are_unknown_and_do_not_pass_for_met(tm
     assert [o["met"] for o in result.objectives] == [None, None, True]
     assert all(o["value"] is None for o in result.objectives[:2])
     assert result.success and result.reason == "mission complete"
+
+
+def test_the_verdict_of_a_run():
+    from executive.objectives import verdict
+
+    met = [{"name": "hits", "met": True, "text": "hits: fine"}, {"name": "time", "met": None, "text": "?"}]
+    missed = met + [{"name": "back_home", "met": False, "text": "back_home: 12 cm"}]
+    assert verdict(True, "mission complete", met) == (True, "mission complete")
+    assert verdict(True, "mission complete", missed) == (
+        False, "mission complete, but objectives not met: back_home: 12 cm")
+    assert verdict(False, "'fire' failed", missed) == (False, "'fire' failed")
