@@ -110,9 +110,7 @@ class Mission:
         none) takes the new one."""
         old = self.time_limit_s
         objectives = [o for o in self.objectives if not (o.name == "time" and o.bound == old)]
-        if not any(o.name == "time" for o in objectives):
-            objectives.append(Objective("time", float(seconds)))
-        return replace(self, time_limit_s=float(seconds), objectives=objectives)
+        return replace(self, time_limit_s=float(seconds), objectives=with_time_objective(objectives, float(seconds)))
 
     def build(self) -> py_trees.behaviour.Behaviour:
         """Fresh py_trees nodes for one run; names made unique for the trace; each
@@ -433,21 +431,23 @@ def load_mission(path: str, registry, extra_keys=()) -> Mission:
                    time_limit_s=limits[1], on_timeout=limits[2])
 
 
+def with_time_objective(objectives: list, limit: float) -> list:
+    """A time limit implies a `time` objective: the limit is its bound unless one is declared."""
+    return objectives if any(o.name == "time" for o in objectives) else objectives + [Objective("time", limit)]
+
+
 def parse_node(raw, w: Where, registry, mission: Mission | None, errors: list) -> NodeSpec | None:
     """One node written outside a mission file (a substitution rule's `node:`), checked as if
     it stood in `mission` (None: on its own): its references must name keys the mission sets.
     Its problems go to `errors`; the roles it needs are added to the mission's."""
     loader = _Loader(registry, mission.writes if mission is not None else ())
     spec = loader.node(raw, w, w.path)
-    if mission is None:
-        errors.extend(e for e in loader.errors)
-        return spec if not loader.errors else None
-    known = set(mission.blackboard) | loader.written
-    _check_refs(loader, mission.blackboard, known)
+    if mission is not None:
+        _check_refs(loader, mission.blackboard, set(mission.blackboard) | loader.written)
+        for role, at in loader.requires.items():
+            mission.requires_at.setdefault(role, at)
+            mission.requires.add(role)
     errors.extend(loader.errors)
-    for role, at in loader.requires.items():
-        mission.requires_at.setdefault(role, at)
-        mission.requires.add(role)
     return spec if not loader.errors else None
 
 
@@ -466,8 +466,8 @@ def _parse_limits(loader: _Loader, pieces: dict) -> tuple[list, float | None, No
         if limit is not None and limit <= 0:
             loader.errors.append(w.error("'time_limit_s' must be more than 0 s"))
             limit = None
-        if limit is not None and not any(o.name == "time" for o in objectives):
-            objectives.append(Objective("time", limit))
+        if limit is not None:
+            objectives = with_time_objective(objectives, limit)
     if "on_timeout" in doc:
         if "time_limit_s" not in doc:
             loader.errors.append(where_key(doc, "on_timeout", path).error(
