@@ -24,19 +24,27 @@ class NodeKind:
     build: Callable[..., py_trees.behaviour.Behaviour]
 
 
-class ClockTimeout(py_trees.decorators.Decorator):
+class ClockDecorator(py_trees.decorators.Decorator):
+    """A decorator that times its child on the executive clock (py_trees' own read the wall
+    clock): the robot's clock in a run, a bare `clock=` when the tree is set up without one."""
+
+    def __init__(self, name: str, child):
+        super().__init__(name=name, child=child)
+        self.robot = None
+        self.clock = None
+
+    def setup(self, **kwargs: Any) -> None:
+        self.robot = kwargs.get("robot")
+        self.clock = self.robot.clock if self.robot is not None else kwargs.get("clock")
+
+
+class ClockTimeout(ClockDecorator):
     """Fails the child when it runs longer than `duration` executive-clock seconds."""
 
     def __init__(self, name: str, child, duration: float):
         super().__init__(name=name, child=child)
         self.duration = duration
-        self.clock = None
         self.finish_time = 0.0
-
-    def setup(self, **kwargs: Any) -> None:
-        # the robot's clock in a run; a bare `clock=` when the tree is set up without a robot
-        robot = kwargs.get("robot")
-        self.clock = robot.clock if robot is not None else kwargs.get("clock")
 
     def initialise(self) -> None:
         self.finish_time = self.clock.now() + self.duration

@@ -23,6 +23,7 @@ import py_trees
 from py_trees.common import Status
 
 from .geometry import TILE_CM, Pose, corner_transform
+from .nodes import ClockDecorator
 from .ports import Port, PortError, Ref
 
 
@@ -204,7 +205,7 @@ def with_defaults(objectives: list[Objective], *, pose_error_cm: float | None = 
 
 # -- the time limit -------------------------------------------------------------------------
 
-class TimeLimit(py_trees.decorators.Decorator):
+class TimeLimit(ClockDecorator):
     """The mission's time limit on the executive clock: when its child still runs after
     `limit_s`, the running branch is stopped (its terminate() runs), every motor is told to
     stop, a `time_limit` event is written, and it fails. (py_trees' Timeout reads the wall
@@ -214,15 +215,9 @@ class TimeLimit(py_trees.decorators.Decorator):
         super().__init__(name=name, child=child)
         self.limit_s = limit_s
         self.fallback = fallback   # the on_timeout subtree's name, for the event
-        self.robot = None
-        self.clock = None
         self.started_at: float | None = None
         self.hit_at: float | None = None
         self.running: str | None = None   # the node that was running when the limit ran out
-
-    def setup(self, **kwargs: Any) -> None:
-        self.robot = kwargs.get("robot")
-        self.clock = self.robot.clock if self.robot is not None else kwargs.get("clock")
 
     def initialise(self) -> None:
         if self.started_at is None:   # the limit counts from the mission's first tick, once
