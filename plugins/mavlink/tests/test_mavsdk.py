@@ -227,13 +227,14 @@ async def geo_scenario(port: int, gate: Gate) -> dict:
     return seen
 
 
-@pytest.fixture(scope="module")
-def geo(tmp_path_factory):
-    run = SimRun(tmp_path_factory.mktemp("mavsdk-geo"), "waypoints.yaml", robot=GEO_ROBOT, max_time_s=300)
+def mavsdk_run(folder, scenario, timeout_s: float, **run_options):
+    """The waypoints mission in a simulated run that a MAVSDK scenario drives; (the run, what
+    the scenario saw with its wall time, the run's result). A failed scenario stops the run."""
+    run = SimRun(folder, "waypoints.yaml", max_time_s=300, **run_options)
     t0 = time.monotonic()
     gate = Gate(run)
     try:
-        seen = asyncio.run(asyncio.wait_for(geo_scenario(run.port, gate), 90))
+        seen = asyncio.run(asyncio.wait_for(scenario(run.port, gate), timeout_s))
     except BaseException:
         run.runner.request_stop("the MAVSDK scenario failed")
         raise
@@ -242,6 +243,11 @@ def geo(tmp_path_factory):
         result = run.wait(60)
     seen["wall_s"] = time.monotonic() - t0
     return run, seen, result
+
+
+@pytest.fixture(scope="module")
+def geo(tmp_path_factory):
+    return mavsdk_run(tmp_path_factory.mktemp("mavsdk-geo"), geo_scenario, 90, robot=GEO_ROBOT)
 
 
 def test_parameters_are_typed_as_declared(geo):
@@ -333,17 +339,7 @@ async def plain_scenario(port: int, gate: Gate) -> dict:
 
 @pytest.fixture(scope="module")
 def plain(tmp_path_factory):
-    run = SimRun(tmp_path_factory.mktemp("mavsdk-plain"), "waypoints.yaml", max_time_s=300)
-    gate = Gate(run)
-    try:
-        seen = asyncio.run(asyncio.wait_for(plain_scenario(run.port, gate), 60))
-    except BaseException:
-        run.runner.request_stop("the MAVSDK scenario failed")
-        raise
-    finally:
-        gate.open()
-        result = run.wait(60)
-    return run, seen, result
+    return mavsdk_run(tmp_path_factory.mktemp("mavsdk-plain"), plain_scenario, 60)
 
 
 def test_without_an_origin_a_global_mission_is_refused(plain):
