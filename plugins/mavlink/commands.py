@@ -8,6 +8,7 @@ import math
 
 from . import modes
 from .mission import MAX_BALLS_PER_ITEM
+from .telemetry import ENDED_STATES
 from .wire import mavlink
 
 log = logging.getLogger("istallion.mavlink")
@@ -19,7 +20,6 @@ CAPABILITIES = (mavlink.MAV_PROTOCOL_CAPABILITY_MISSION_FLOAT | mavlink.MAV_PROT
                 | mavlink.MAV_PROTOCOL_CAPABILITY_MISSION_INT | mavlink.MAV_PROTOCOL_CAPABILITY_COMMAND_INT
                 | mavlink.MAV_PROTOCOL_CAPABILITY_MAVLINK2 | mavlink.MAV_PROTOCOL_CAPABILITY_FLIGHT_TERMINATION
                 | mavlink.MAV_PROTOCOL_CAPABILITY_MISSION_FENCE)
-ENDED = ("done", "failed", "estopped")
 
 
 def capabilities(options) -> int:
@@ -126,9 +126,9 @@ class Commands:
         handler = self.table.get(command)
         if handler is None:
             return UNSUPPORTED
-        bad = [i + 1 for i in self.reads.get(command, range(7)) if not math.isfinite(p[i])]
-        if bad:
-            self._statustext("warning", f"cmd {command} refused: param{bad[0]} not finite ({p[bad[0] - 1]})")
+        bad = next((i + 1 for i in self.reads[command] if not math.isfinite(p[i])), None)  # every command has reads
+        if bad is not None:
+            self._statustext("warning", f"cmd {command} refused: param{bad} not finite ({p[bad - 1]})")
             return DENIED
         try:
             return handler(p)
@@ -236,8 +236,8 @@ class Commands:
                 "mode " + ", ".join(f"{v:g}" for v in p[:3]) if p is not None else "that mode")
             self._statustext("warning", f"{asked} refused: modes are MISSION and HOLD (README \"Flight modes\")")
             return DENIED
-        if state in ENDED or not mode.selectable:
-            why = "the run has ended" if state in ENDED else "the vehicle is put in it, never asked"
+        if state in ENDED_STATES or not mode.selectable:
+            why = "the run has ended" if state in ENDED_STATES else "the vehicle is put in it, never asked"
             self._statustext("warning", f"mode {mode.name} refused: {why}")
             return DENIED
         if mode.name == "MISSION" and state == "idle":

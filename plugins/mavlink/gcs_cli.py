@@ -22,11 +22,11 @@ from executive import SourceErrors, load_instructions
 from .gcs_client import GCSError, GroundStation, item_record
 from .keys import DEFAULT_KEY_ENV, SigningKeyError, load_signing_key
 from .params import decode_param_value
+from .telemetry import ENDED_STATES
 from .urls import url_problem
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
 DEFAULT_URL = "udpout:127.0.0.1:14550"
-END_STATES = ("done", "failed", "estopped")
 
 
 class BadInput(Exception):
@@ -91,7 +91,7 @@ def watch(gcs: GroundStation, out, silence_s: float = 5.0, until_end: bool = Tru
             out.write("\r\033[K" + line if live else line + "\n")
             next_line = now + 1.0
         out.flush()
-        if until_end and state in END_STATES:     # the end state, with its final pose
+        if until_end and state in ENDED_STATES:     # the end state, with its final pose
             line = status_line(tel, params, now - t0)
             out.write(("\r\033[K" + line + "\n" if live else line + "\n") + f"mission {state}\n")
             out.flush()

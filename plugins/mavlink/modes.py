@@ -54,14 +54,15 @@ MODES = (
 BY_NAME = {m.name: m for m in MODES}
 BY_CUSTOM = {m.custom_mode: m for m in MODES}
 BY_STANDARD = {m.standard_mode: m for m in MODES if m.standard_mode != STANDARD_NONE}
+BY_STATE = {state: m for m in MODES for state in m.states}
 ROVER = {ROVER_AUTO: "MISSION", ROVER_HOLD: "HOLD", ROVER_MANUAL: "MANUAL", PX4_MAIN_MANUAL: "MANUAL"}
 
 
 def mode_of_state(state: str) -> Mode:
-    for mode in MODES:
-        if state in mode.states:
-            return mode
-    raise ValueError(f"no mode for mission state {state!r}")
+    mode = BY_STATE.get(state)
+    if mode is None:
+        raise ValueError(f"no mode for mission state {state!r}")
+    return mode
 
 
 def state_of(custom_mode: int, system_status: int) -> str | None:

@@ -11,8 +11,9 @@ import math
 from . import frames, geo, modes
 from .wire import mavlink
 
-# Mission state as the executive reports it; its index is HEARTBEAT.custom_mode.
+# Mission state as the executive reports it (HEARTBEAT.custom_mode is its mode's: modes.py).
 MISSION_STATES = ("idle", "running", "paused", "done", "failed", "estopped")
+ENDED_STATES = ("done", "failed", "estopped")
 SYSTEM_STATUS = {"idle": mavlink.MAV_STATE_STANDBY, "running": mavlink.MAV_STATE_ACTIVE,
                  "paused": mavlink.MAV_STATE_ACTIVE, "done": mavlink.MAV_STATE_STANDBY,
                  "failed": mavlink.MAV_STATE_CRITICAL,
@@ -95,15 +96,12 @@ class Telemetry:
         mode = modes.mode_of_state(self.state)
         self._conn.mav.current_mode_send(mode.standard_mode, mode.custom_mode, 0)
 
-    def send_available_modes(self, index: int) -> bool:
-        """AVAILABLE_MODES for mode `index` (1-based), or every mode for 0; False: no such mode."""
-        if not 0 <= index <= len(modes.MODES):
-            return False
+    def send_available_modes(self, index: int) -> None:
+        """AVAILABLE_MODES for mode `index` (1-based, checked by the command), or every mode for 0."""
         for i, mode in enumerate(modes.MODES, start=1):
             if index in (0, i):
                 self._conn.mav.available_modes_send(len(modes.MODES), i, mode.standard_mode, mode.custom_mode,
                                                     mode.properties, mode.name.encode("ascii"))
-        return True
 
     def send_sys_status(self) -> None:
         errors = min(0xFFFF, self._stats["bad_data"] + self._stats["signing_rejected"])
