@@ -15,7 +15,6 @@ has stopped the mission (`wrap_time_limit`).
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -146,14 +145,14 @@ def _collisions(f: Facts):
 def _back_home(f: Facts):
     if f.home is None or not f.pose_true:
         return None, "the start corner is not known" if f.home is None else "no true pose"
-    d = round(math.hypot(f.pose_true["x_cm"] - f.home[0], f.pose_true["y_cm"] - f.home[1]), 2)
+    d = round(Pose(**f.pose_true).distance_to(Pose(*f.home)), 2)
     return d, f"ended {d:.1f} cm from the start corner's crossing"
 
 
 def _pose_error(f: Facts):
     if not f.pose_true or not f.pose_est:
         return None, "no pose estimate" if f.pose_true else "no true pose"
-    d = round(math.hypot(f.pose_true["x_cm"] - f.pose_est["x_cm"], f.pose_true["y_cm"] - f.pose_est["y_cm"]), 2)
+    d = round(Pose(**f.pose_true).distance_to(Pose(**f.pose_est)), 2)
     return d, f"the estimate ended {d:.1f} cm from the truth"
 
 
