@@ -224,7 +224,6 @@ class FaultPlan:
         self.rng = random.Random(f"faults:{self.seed}")
         self.present = [s for s in self.specs if self.rng.random() < s.probability]
         self.times = {s.name: s.at.draw(self.rng) for s in self.present if s.at is not None}
-        self.durations: dict[str, float] = {}
         self.active: list[_Active] = []
         self.node_started: dict[str, float] = {}
         self.slip = {"left": 0.0, "right": 0.0}
