@@ -11,16 +11,21 @@ final true pose must be the full run's.
 Breakdown: one more run with a timer round every part of a cycle (physics, each
 sensor, each service, the tree, the trace), in µs per control cycle; the timers
 cost a little, so the parts add up to a bit more than the uninstrumented run.
+Floor: the competition tree ticked by py_trees (with the coverage visitor, as a run
+does) with every leaf replaced by a no-op that returns RUNNING: what the tree's own
+machinery costs before any behaviour does work. 1,000x real time leaves 20 us for a
+whole 20 ms cycle; this line shows how much of it py_trees' composites take.
 Second row: the old drive/rotate toy (300 s), for comparison with earlier figures.
 
 Prints tables, then one JSON line {"rtf", "ratio_to_physics", "full_s", "physics_s",
-"sim_s", "cycles", "breakdown_us", "toy_rtf", "toy_ratio_to_physics"}.
+"sim_s", "cycles", "breakdown_us", "tree_floor_us", "toy_rtf", "toy_ratio_to_physics"}.
 Usage: python benchmarks/sim_speed.py [--seeds 1,2,3] [--repeat 3] [--no-toy]
 """
 from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import sys
 import tempfile
@@ -221,6 +226,29 @@ def _breakdown_once(make, seed: int) -> dict:
     return {k: v / result.cycles * 1e6 for k, v in own.items()}
 
 
+def tree_floor(make, seed: int, ticks: int = 20000) -> float:
+    """us per control cycle that py_trees' tick of the mission's tree costs with no-op leaves (the least of 3)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        runner = make(tmp, seed)
+        runner._build()
+        runner._start()   # the decorators take their clock in setup()
+        root, run = runner.root, runner.coverage.run
+        for node in root.iterate():
+            if not node.children:   # a leaf that does nothing and keeps running
+                node.update = lambda: py_trees.common.Status.RUNNING
+                node.initialise = node.terminate = lambda *a: None
+        best = math.inf
+        for _ in range(3):
+            t0 = time.perf_counter()
+            for _ in range(ticks):
+                for node in root.tick():
+                    run(node)
+            best = min(best, time.perf_counter() - t0)
+        runner._shutdown()
+        runner._close()
+    return best / ticks * 1e6 / runner.config.control.tick_every
+
+
 def measure(make, seeds, repeat: int) -> dict:
     """Full and physics-only seconds (the least disturbed of `repeat` runs each, per seed), summed."""
     full_s = phys_s = sim_s = 0.0
@@ -268,6 +296,7 @@ def main() -> None:
     comp = measure(competition_runner, seeds, a.repeat)
     toy = None if a.no_toy else measure(toy_runner, [7], a.repeat)
     parts = breakdown(competition_runner, seeds[0], a.repeat)
+    floor_us = tree_floor(competition_runner, seeds[0])
 
     print(f"{'run':<44}{'sim (s)':>9}{'wall (s)':>10}{'us/cycle':>10}{'RTF':>8}{'/physics':>10}")
     rows = [(f"competition, seeds {','.join(map(str, seeds))}: full loop", comp, comp["full_s"]),
@@ -287,12 +316,14 @@ def main() -> None:
     for k, v in parts.items():
         print(f"{k:<40}{v:>10.2f}{v / total:>8.1%}{v / total * full_us:>9.2f}")
     print(f"{'sum':<40}{total:>10.2f}")
+    print(f"\nfloor: py_trees' tick of this tree with no-op leaves (coverage visitor on): {floor_us:.1f} us/cycle; "
+          f"1000x real time leaves {PERIOD_S / 1000 * 1e6:.0f} us for the whole cycle")
     print(f"\ncompetition: real-time factor {comp['rtf']:.0f}x (target >= 1000), "
           f"full/physics {comp['ratio']:.2f} (target <= 2.5)")
     out = {"rtf": round(comp["rtf"], 1), "ratio_to_physics": round(comp["ratio"], 3),
            "full_s": round(comp["full_s"], 4), "physics_s": round(comp["physics_s"], 4),
            "sim_s": round(comp["sim_s"], 2), "cycles": comp["cycles"],
-           "breakdown_us": {k: round(v, 2) for k, v in parts.items()}}
+           "breakdown_us": {k: round(v, 2) for k, v in parts.items()}, "tree_floor_us": round(floor_us, 2)}
     if toy:
         out.update(toy_rtf=round(toy["rtf"], 1), toy_ratio_to_physics=round(toy["ratio"], 3))
     print(json.dumps(out))

@@ -1,7 +1,6 @@
 """Link loss (continue / hold until the ground station is back) and signing (key from the
 environment; unsigned, wrongly signed and replayed messages refused, counted, traced)."""
 import hashlib
-import time
 
 import pytest
 
@@ -20,6 +19,12 @@ def _state(gcs, name, timeout=20.0):
     wait_for(lambda: gcs.telemetry()["state"] == name, timeout, gcs=gcs)
 
 
+def _sim_wait(run, seconds):
+    clock = run.runner.clock
+    until = clock.now() + seconds
+    wait_for(lambda: clock.now() >= until, timeout=10 + 20 * seconds)
+
+
 def test_link_loss_hold_until_the_ground_station_is_back(tmp_path):
     run = SimRun(tmp_path, link={"link_loss": "hold", "link_timeout_s": 0.4})
     gcs = run.gcs()
@@ -29,9 +34,10 @@ def test_link_loss_hold_until_the_ground_station_is_back(tmp_path):
     gcs.close()                                         # the ground station falls silent
     robot = run.runner.robot
     wait_for(lambda: robot.paused, timeout=10)
-    time.sleep(0.2)                                     # the wheels spin down (motor deceleration)
+    # waits in the run's own (paced) time: a loaded machine may run the loop late
+    _sim_wait(run, 0.2)                                 # the wheels spin down (motor deceleration)
     held = robot.driver.true_pose()
-    time.sleep(0.3)
+    _sim_wait(run, 0.3)
     assert robot.paused and robot.driver.true_pose() == held
     back = run.gcs()                                   # a ground station again: the robot carries on
     try:
