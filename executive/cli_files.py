@@ -490,7 +490,7 @@ def _validate_runs(args, registry) -> int:
 
 def cmd_show(args, registry) -> int:
     """The tree with each node's type and parameters: text, Graphviz source, or a picture."""
-    from .treeview import ascii_lines, dot_graph
+    from .treeview import ascii_lines, dot_graph, mission_lines
 
     if args.tick is not None and args.trace is None:
         raise IStallionError("--tick needs --trace TRACE")
@@ -499,10 +499,11 @@ def cmd_show(args, registry) -> int:
     mission = load_mission(args.mission, registry)
     if args.trace is not None:
         return _show_at_tick(mission, args)
+    extra = mission_lines(mission)
     if args.format == "ascii":
-        print("\n".join(ascii_lines(mission.root)))
+        print("\n".join(ascii_lines(mission.root) + ([""] + extra if extra else [])))
         return EXIT_OK
-    graph = dot_graph(mission.root, title=mission.name)
+    graph = dot_graph(mission.root, title="\n".join([mission.name] + [x.strip() for x in extra]))
     if args.format == "dot":
         print(graph.to_string())
         return EXIT_OK

@@ -58,6 +58,22 @@ def ascii_lines(spec: NodeSpec, depth: int = 0) -> list[str]:
     return out
 
 
+def mission_lines(mission) -> list[str]:
+    """What a run must achieve besides the tree's SUCCESS: the objectives, the time limit and
+    what runs when it is up (docs/missions.md, "Objectives" and "Time limit")."""
+    out = []
+    for o in mission.objectives:
+        kind = o.kind
+        unit = f" {kind.bound.unit}" if kind.bound.unit else ""
+        out.append(f"objective {o.name} {kind.op} {_value(o.bound)}{unit}")
+    if mission.time_limit_s is not None:
+        then = "the mission fails" if mission.on_timeout is None else "it runs:"
+        out.append(f"time limit: {mission.time_limit_s:g} s; when it is up the running branch stops and {then}")
+        if mission.on_timeout is not None:
+            out += ascii_lines(mission.on_timeout, 1)
+    return out
+
+
 def dot_graph(spec: NodeSpec, title: str = ""):
     """A pydot graph of the tree, top-down, composites as boxes, leaves as ellipses."""
     import pydot

@@ -21,6 +21,24 @@ def test_ascii_shows_types_and_the_parameters_given(capsys):
     assert not any("speed" in line for line in out)
 
 
+def test_objectives_and_the_time_limit_follow_the_tree(tmp_path, capsys):
+    assert main(["show", os.path.join(ROOT, "missions", "competition.yaml")]) == 0
+    out = capsys.readouterr().out.splitlines()
+    tail = out[out.index("") + 1:]
+    assert tail[:2] == ["objective hits ≥ ${balls}", "objective back_home ≤ 10 cm"]
+    assert "objective time ≤ 300 s" in tail
+    assert tail[-2:] == ["time limit: 300 s; when it is up the running branch stops and it runs:",
+                         "    --> back to start (time is up) [return_to_start] {field_tiles: ${field_size}}"]
+    m = tmp_path / "m.yaml"
+    m.write_text("time_limit_s: 5\nroot:\n  wait: {seconds: 9}\n")
+    assert main(["show", str(m)]) == 0
+    assert capsys.readouterr().out.splitlines()[-2:] == [
+        "objective time ≤ 5 s", "time limit: 5 s; when it is up the running branch stops and the mission fails"]
+    m.write_text("root:\n  wait: {seconds: 9}\n")
+    assert main(["show", str(m)]) == 0
+    assert capsys.readouterr().out.splitlines() == ["--> wait {seconds: 9}"]
+
+
 def test_a_remapped_output_shows_the_key_it_writes(tmp_path, capsys):
     m = tmp_path / "m.yaml"
     m.write_text("root:\n  sequence:\n    children:\n      - set: {key: level, value: 3}\n      - success\n")
