@@ -4,6 +4,7 @@ from py_trees.common import Status
 from .behaviour import Behaviour
 from .clock import Clock, SimClock, WallClock
 from .config import RobotConfig, load_robot_config
+from .entries import BlackboardEntry
 from .errors import DriverError, IStallionError, SourceError, SourceErrors
 from .frame import MOTORS, SensorFrame
 from .geometry import TILE_CM, Pose, advance, bearing_deg, corner_transform, tiles_to_cm, wrap180, wrap360
@@ -22,7 +23,7 @@ from .roles import (ROLE_CLASSES, ROLES, BallLauncher, ColourFilter, Detour, Dri
 from .yamlsrc import Where, file_identity, load_file, plain, where_item, where_key, where_of, where_value
 
 __all__ = [
-    "Status", "Behaviour", "Clock", "SimClock", "WallClock", "RobotConfig", "load_robot_config",
+    "Status", "Behaviour", "BlackboardEntry", "Clock", "SimClock", "WallClock", "RobotConfig", "load_robot_config",
     "DriverError", "IStallionError", "SourceError", "SourceErrors", "MOTORS", "SensorFrame", "TILE_CM",
     "Pose", "advance", "bearing_deg", "corner_transform", "tiles_to_cm", "wrap180", "wrap360",
     "resolve_include", "unknown_top_keys", "Instructions", "load_instructions", "Mission", "load_mission", "Module",

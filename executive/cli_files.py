@@ -552,6 +552,10 @@ def cmd_plugins(args, registry) -> int:
         print(f"  {m['role']}: {m['name']}{svc} — {m['description']}   [{m['plugin']}]")
         for p in m["settings"]:
             print("      " + _port_line(p))
+    if info["blackboard_entries"]:
+        print("\nBlackboard entries (values checked where a file gives them)")
+        for e in info["blackboard_entries"]:
+            print(f"  {e['key']}: {e['type']} — {e['description']}   [{e['plugin']}]")
     return EXIT_OK
 
 

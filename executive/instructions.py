@@ -48,7 +48,11 @@ class Instructions:
                     f"the mission '{mission.name}' has no parameter '{key}'{did_you_mean(key, mission.blackboard)}"))
                 continue
             ok, v = _like(mission.blackboard[key], value, key, self.wheres[key], errors)
-            if ok:
+            entry = mission.entries.get(key)
+            problem = entry.problem(v) if ok and entry is not None else None
+            if problem:
+                errors.append(self.wheres[key].error(problem))
+            elif ok:
                 out[key] = v
         if self.items:
             if ITEMS_KEY not in mission.blackboard:

@@ -101,6 +101,7 @@ class Mission:
     time_limit_s: float | None = None
     on_timeout: NodeSpec | None = None                # what runs once the time limit has stopped the tree
     substitutions: list = field(default_factory=list)  # the rules applied (executive/substitute.py)
+    entries: dict = field(default_factory=dict)        # key -> BlackboardEntry the plugins define (checked)
 
     def node_count(self) -> int:
         return self.root.count()
@@ -185,6 +186,10 @@ class _Loader:
                         self.errors.append(where_key(bb, k, path).error(
                             f"blackboard key '{k}' must be a name (letters, digits, _)"))
                     pieces["blackboard"][str(k)] = plain(v)
+                    entry = self.registry.entries.get(k)
+                    problem = entry.problem(plain(v)) if entry is not None else None
+                    if problem:
+                        self.errors.append(where_value(bb, k, path).error(problem))
         for key in ("mission", "description"):
             if key in doc and not isinstance(doc[key], str):
                 self.errors.append(where_value(doc, key, path).error(f"'{key}' must be a string"))
@@ -428,7 +433,7 @@ def load_mission(path: str, registry, extra_keys=()) -> Mission:
                    blackboard=blackboard, root=root, requires=set(loader.requires),
                    writes=set(loader.written) - set(extra_keys), requires_at=dict(loader.requires),
                    refs=list(loader.refs), bounded=list(loader.bounded), objectives=limits[0],
-                   time_limit_s=limits[1], on_timeout=limits[2])
+                   time_limit_s=limits[1], on_timeout=limits[2], entries=dict(registry.entries))
 
 
 def with_time_objective(objectives: list, limit: float) -> list:

@@ -10,6 +10,7 @@ from importlib import metadata
 from typing import Callable
 
 from .behaviour import Behaviour
+from .entries import BlackboardEntry
 from .errors import IStallionError
 from .modules import Module
 from .ports import did_you_mean
@@ -49,6 +50,7 @@ class Registry:
     modules: dict[str, dict[str, type]] = field(default_factory=lambda: {r: {} for r in ROLES})
     config_kinds: dict[str, ConfigKind] = field(default_factory=dict)
     commands: dict[str, Callable] = field(default_factory=dict)
+    entries: dict[str, BlackboardEntry] = field(default_factory=dict)  # blackboard keys with a defined shape
     origins: dict[str, str] = field(default_factory=dict)
     broken: list = field(default_factory=list)  # plugins that failed to load: one line each
     _current: str = "python"
@@ -89,6 +91,15 @@ class Registry:
 
     def add_config_kind(self, kind: ConfigKind) -> None:
         self.config_kinds[kind.name] = kind
+
+    def add_blackboard_entry(self, entry: BlackboardEntry) -> None:
+        """A blackboard key whose value this plugin defines; the loader checks it in files."""
+        known = self.entries.get(entry.key)
+        if known is not None and known != entry:
+            raise RegistryError(f"{self._current}: blackboard entry '{entry.key}' is already defined "
+                                f"by {self.origins.get('e:' + entry.key)}")
+        self.entries[entry.key] = entry
+        self.origins["e:" + entry.key] = self._current
 
     def add_command(self, name: str, run: Callable) -> None:
         """A sub-command of `istallion` a plugin provides (e.g. `gcs`)."""
@@ -148,6 +159,8 @@ class Registry:
             ],
             "config_kinds": [{"name": k.name, "top_key": k.top_key, "description": k.description}
                              for k in self.config_kinds.values()],
+            "blackboard_entries": [{**e.describe(), "plugin": self.origins.get("e:" + k)}
+                                   for k, e in sorted(self.entries.items())],
         }
 
 

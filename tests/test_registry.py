@@ -61,3 +61,29 @@ def test_settings_are_listed_under_their_own_name():
     reg.add_module(Straight)
     (module,) = reg.describe()["modules"]
     assert module["settings"][0]["name"] == "speed_dps" and module["settings"][0]["direction"] == "setting"
+
+
+def _even(value):
+    if value % 2:
+        raise ValueError(f"level must be even, got {value}")
+
+
+def test_a_blackboard_entry_is_checked_where_a_mission_gives_it(tmp_path):
+    from executive import BlackboardEntry, SourceErrors, default_registry, load_mission
+
+    reg = Registry()
+    reg.behaviours.update(default_registry().behaviours)   # `success`
+    reg.load_one("levels", lambda: lambda r: r.add_blackboard_entry(
+        BlackboardEntry("level", "even int", "an even level", _even)))
+    reg.load_one("other", lambda: lambda r: r.add_blackboard_entry(
+        BlackboardEntry("level", "int", "any level", int)))
+    assert "blackboard entry 'level' is already defined by levels" in reg.broken[0]
+    assert reg.describe()["blackboard_entries"] == [
+        {"key": "level", "type": "even int", "description": "an even level", "plugin": "levels"}]
+    m = tmp_path / "m.yaml"
+    m.write_text("blackboard:\n  level: 4\nroot: success\n")
+    assert load_mission(str(m), reg).blackboard["level"] == 4
+    m.write_text("blackboard:\n  other: 3\n  level: 3\nroot: success\n")
+    with pytest.raises(SourceErrors) as err:
+        load_mission(str(m), reg)
+    assert [str(e) for e in err.value.errors] == [f"{m}:3:10: level must be even, got 3"]
