@@ -6,7 +6,6 @@ attribute knows where each key and item stands; scalars carry no marks, so a
 """
 from __future__ import annotations
 
-import copy
 import io
 import os
 import re
@@ -271,7 +270,25 @@ def load_file(path: str):
         while len(_CACHE) >= _CACHE_SIZE:
             _CACHE.pop(next(iter(_CACHE)))
         _CACHE[key] = doc
-    return copy.deepcopy(_CACHE[key])
+    return _copy(_CACHE[key])
+
+
+def _copy(node):
+    """A parsed document copied with what the loaders read (the values and every container's
+    line/column data), in time linear in its size: copy.deepcopy of ruamel's commented
+    containers takes time quadratic in their length (a list of 4,000 numbers: 95 s)."""
+    if isinstance(node, CommentedMap):
+        new = CommentedMap()
+        for k, v in node.items():
+            new[k] = _copy(v)
+    elif isinstance(node, CommentedSeq):
+        new = CommentedSeq([_copy(v) for v in node])
+    else:
+        return node   # scalars: immutable
+    new._yaml_set_line_col(node.lc.line, node.lc.col)
+    if node.lc.data is not None:
+        new.lc.data = dict(node.lc.data)
+    return new
 
 
 def where_of(node, path: str) -> Where:

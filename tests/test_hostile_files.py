@@ -202,3 +202,32 @@ def test_field_numbers_too_large_for_a_float():
     assert field is None
     assert [str(e) for e in errors] == ["f.yaml:2:16: field: 'size_tiles[0]' must be a finite whole number, "
                                         "got an integer of 401 digits"]
+
+
+def test_a_long_legal_list_is_read_in_time_linear_in_its_length(tmp_path, capsys, monkeypatch):
+    """A 57 KB file of 19,000 values, under every limit, took ~35 minutes: the parse cache's
+    copy.deepcopy of ruamel's containers is quadratic. Loaded twice (kind, then mission)."""
+    import copy
+
+    def quadratic(*args, **kwargs):
+        raise AssertionError("copy.deepcopy on a parsed document")
+
+    monkeypatch.setattr(copy, "deepcopy", quadratic)
+    path = write(tmp_path, "long.yaml", "blackboard:\n  x: [" + ",".join(["12"] * 19000) + "]\n" + MISSION)
+    t0 = time.process_time()
+    assert main(["validate", path]) == 0
+    assert time.process_time() - t0 < 30.0   # a guard against a hang, not a speed target (~3 s)
+    assert capsys.readouterr().out.strip() == f"{path}: ok"
+
+
+def test_the_parse_cache_hands_out_copies_with_their_places(tmp_path):
+    from executive.yamlsrc import load_file, where_item, where_key, where_value
+
+    path = write(tmp_path, "m.yaml", "blackboard:\n  pts: [[1, 2], [3, 4]]\n  n: {a: 1}\n" + MISSION)
+    first, second = load_file(path), load_file(path)
+    assert first == second and first is not second
+    second["blackboard"]["pts"][0].append(9)   # a copy: what one caller changes, the next does not see
+    assert load_file(path)["blackboard"]["pts"][0] == [1, 2]
+    bb = load_file(path)["blackboard"]
+    places = [where_value(bb, "pts", path), where_item(bb["pts"], 1, path), where_key(bb["n"], "a", path)]
+    assert [(w.line, w.col) for w in places] == [(2, 8), (2, 17), (3, 7)]
