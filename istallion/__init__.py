@@ -22,6 +22,6 @@ def main() -> int:
     try:
         from executive.cli import main as cli_main
     except KeyboardInterrupt as exc:
-        print(f"istallion: {exc or 'interrupted'}", file=sys.stderr)
+        print(f"istallion: {str(exc) or 'interrupted'}", file=sys.stderr)
         return EXIT_FAILED
     return cli_main()

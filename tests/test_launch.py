@@ -34,3 +34,19 @@ def test_a_signal_while_the_engine_loads_is_one_line(sig):
         if proc.returncode != 0:  # the signal came while it ran (not after it finished)
             assert proc.returncode in (1, -sig), (fraction, proc.returncode, err)
             assert len(err.strip().splitlines()) <= 1, (fraction, err)
+
+
+@pytest.mark.parametrize("exc, line", [(KeyboardInterrupt(), "istallion: interrupted"),
+                                       (KeyboardInterrupt("stopped by SIGTERM"), "istallion: stopped by SIGTERM")])
+def test_the_line_a_signal_during_loading_prints_says_what_stopped_it(monkeypatch, capsys, exc, line):
+    import types
+
+    import istallion
+
+    class Loading(types.ModuleType):
+        def __getattr__(self, name):   # the signal lands while `main` is being imported
+            raise exc
+
+    monkeypatch.setitem(sys.modules, "executive.cli", Loading("executive.cli"))
+    assert istallion.main() == 1
+    assert capsys.readouterr().err == line + "\n"
