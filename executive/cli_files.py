@@ -14,7 +14,7 @@ import sys
 from dataclasses import dataclass
 
 from .config import TOP_KEYS as ROBOT_KEYS, RobotConfig, load_robot_config
-from .errors import EXIT_BAD_INPUT, EXIT_OK, IStallionError, SourceError, SourceErrors
+from .errors import EXIT_BAD_INPUT, EXIT_OK, IStallionError, OutputError, SourceError, SourceErrors
 from .faults import check_nodes, load_faults
 from .includes import REPO, SHIPPED, resolve_include, shipped
 from .instructions import ITEMS_KEY, TOP_KEYS as INSTRUCTION_KEYS, Instructions, load_instructions
@@ -510,10 +510,14 @@ def cmd_show(args, registry) -> int:
     out = args.output or os.path.splitext(os.path.basename(args.mission))[0] + "." + args.format
     try:
         graph.write(out, format=args.format)
-    except FileNotFoundError:  # pydot runs Graphviz's `dot`, which is not installed
+    except FileNotFoundError as exc:  # pydot runs Graphviz's `dot`, which is not installed, or OUT's folder is not
+        if exc.filename is not None and os.path.abspath(exc.filename) == os.path.abspath(out):
+            raise OutputError(f"--output {out}: cannot write it: {exc.strerror}") from None
         raise IStallionError(f"--format {args.format} needs Graphviz's 'dot' program: install graphviz "
                              f"(apt-get install graphviz, brew install graphviz), or use --format dot "
                              f"and render it elsewhere") from None
+    except OSError as exc:   # a folder, a path under a file, a full or read-only disk
+        raise OutputError(f"--output {out}: cannot write it: {exc.strerror or exc}") from None
     print(f"wrote {out}")
     return EXIT_OK
 

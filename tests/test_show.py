@@ -80,3 +80,15 @@ def test_version(capsys):
         main(["--version"])
     assert exit_.value.code == 0
     assert capsys.readouterr().out.strip() == "istallion 0.1.0"
+
+
+@pytest.mark.parametrize("where", ["afile/x.svg", ".", "nodir/x.svg", "/dev/full"])
+def test_an_output_that_cannot_be_written_is_one_line_and_exit_2(tmp_path, capsys, where):
+    if shutil.which("dot") is None:
+        pytest.skip("needs Graphviz's dot")
+    (tmp_path / "afile").write_text("x")
+    out = where if where.startswith("/") else str(tmp_path / where)
+    assert main(["show", os.path.join(ROOT, "missions", "square.yaml"), "--format", "svg", "-o", out]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"istallion: --output {out}: cannot write it: ") and err.count("\n") == 1, err
+    assert "internal error" not in err
