@@ -121,14 +121,22 @@ def test_travel_keeps_clear_of_the_no_go_zones_on_the_blackboard(scene, tmp_path
     ("go_to: {target: [10, 2.5], path: direct}", {"no_go": [NO_GO_ON_ROW]},
      "the straight line to [10.00, 2.50] tiles (304.8, 76.2 cm) runs within 8 cm of no-go zone 0"),
     ("follow_path: {points: [[3, 3], [5.5, 2.5]]}", {"no_go": [NO_GO_ON_ROW]}, "points[1] [5.50, 2.50] tiles"),
-    ("go_to: {target: [10, 2.5]}", {"no_go": [{"circle": {"center": [1, 2]}}]},
+    # zones written while the mission runs (a file's are refused at load: below)
+    ("sequence: {children: [{set: {key: no_go, value: [{circle: {center: [1, 2]}}]}}, "
+     "{go_to: {target: [10, 2.5]}}]}", {"no_go": []},
      "blackboard 'no_go'[0].circle needs exactly 'center' and 'radius_cm'"),
-    ("return_to_start: {corner: 0}", {"no_go": "here"}, "blackboard 'no_go' must be a list of zones"),
+    ("sequence: {children: [{set: {key: no_go, value: here}}, {return_to_start: {corner: 0}}]}", {"no_go": []},
+     "blackboard 'no_go' must be a list of zones"),
 ])
 def test_a_target_in_a_no_go_zone_or_a_bad_zone_is_refused_at_once(scene, node, bb, needle):
     r = scene(node, start=(1.0, 2.5, 90.0), blackboard=bb)
     assert r.status == "FAILURE" and needle in r.reason, r.reason
     assert r.sim_time_s < 0.5 and r.travel_cm() < 0.5
+
+
+def test_a_bad_zone_in_the_mission_file_is_refused_at_load(scene):
+    with pytest.raises(SourceErrors, match=r"no_go\[0\]\.circle needs exactly 'center' and 'radius_cm'"):
+        scene("go_to: {target: [10, 2.5]}", start=(1.0, 2.5, 90.0), blackboard={"no_go": [{"circle": {"center": [1, 2]}}]})
 
 
 def test_swap_axes_on_the_last_axis_fails_with_the_reason(scene):
