@@ -18,6 +18,10 @@ from .navigator_math import heading_to
 from .pathfinder import AStarPathfinder, AxisPathfinder, SegmentedPathfinder
 from .zones import Zone, parse_zones, path_conflict, zone_at
 
+# the Status members, looked up once: Status.X goes through the enum machinery (~0.5 us) each time,
+# and several of these run every tick (issue 17)
+RUNNING, SUCCESS, FAILURE = Status.RUNNING, Status.SUCCESS, Status.FAILURE
+
 NO_GO_KEY = "no_go"          # the shared contract: zones the robot must keep out of (cm)
 BODY_HALF_WIDTH_CM = 8.0     # a straight leg the behaviour draws itself keeps this from every zone
 
@@ -97,6 +101,7 @@ class _Travel(Behaviour):
 
     def initialise(self) -> None:
         self.trip, self.refused = None, ""
+        self._shown_goal, self._to_goal = None, ""
         try:
             plan = self.plan()
         except (Refused, PortError) as exc:
@@ -108,15 +113,18 @@ class _Travel(Behaviour):
         if self.trip is None:
             self.feedback_message = self.refused
             self.robot.drive(0.0, 0.0)
-            return Status.FAILURE
-        left, right = self.trip.step(self.robot.pose, self.robot.frame, self.clock.now())
-        self.robot.drive(left, right)
-        if self.trip.status == Status.FAILURE:
-            self.feedback_message = self.trip.reason
-        elif self.trip.status == Status.RUNNING:
-            goal = self.trip.goal
-            self.feedback_message = f"to {fmt_point(goal)}" if goal else ""
-        return self.trip.status
+            return FAILURE
+        trip, robot = self.trip, self.robot
+        left, right = trip.step(robot.pose, robot.frame, robot.clock.now())
+        robot.drive(left, right)
+        if trip.status is FAILURE:
+            self.feedback_message = trip.reason
+        elif trip.status is RUNNING:
+            goal = trip.goal
+            if goal is not self._shown_goal:   # the goal changes a few times a trip: format it then
+                self._shown_goal, self._to_goal = goal, f"to {fmt_point(goal)}" if goal else ""
+            self.feedback_message = self._to_goal
+        return trip.status
 
     def terminate(self, new_status: Status) -> None:
         if self.robot is not None:
@@ -230,11 +238,11 @@ class Face(Behaviour):
     def update(self) -> Status:
         if self.turn is None:
             self.feedback_message = self.refused
-            return Status.FAILURE
+            return FAILURE
         left, right, done = self.turn.step(self.robot.pose)
         self.robot.drive(left, right)
         self.feedback_message = f"to heading {self.heading:.1f}°"
-        return Status.SUCCESS if done else Status.RUNNING
+        return SUCCESS if done else RUNNING
 
     def terminate(self, new_status: Status) -> None:
         if self.robot is not None:

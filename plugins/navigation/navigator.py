@@ -15,7 +15,8 @@ import math
 
 from executive import Leg, Motion, Navigator, Pose, Setting
 
-from .navigator_math import NavigatorParams, drive_speeds, heading_to, rotate_speeds, turn_angle
+from .navigator_math import (MIN_LEG_CM, NavigatorParams, drive_on_line, drive_speeds, heading_to, rotate_speeds,
+                             turn_angle)
 from .pathfinding_math import Point
 
 TURN, DRIVE, DONE = "turn", "drive", "done"
@@ -40,6 +41,10 @@ class StraightLeg(Leg):
         self.align_deg = align_deg
         self.phase: str | None = None  # decided at the first step, from the pose then
         self.heading = heading_to(*self.start, *self.target)
+        # the line drive_speeds works out from start and target, once (None: a leg too short to have one)
+        leg_x, leg_y = self.target[0] - self.start[0], self.target[1] - self.start[1]
+        length = math.hypot(leg_x, leg_y)
+        self._line = (leg_x / length, leg_y / length, length) if length >= MIN_LEG_CM else None
 
     @property
     def driving(self) -> bool:
@@ -62,7 +67,10 @@ class StraightLeg(Leg):
             if not done:
                 return left, right, False
             self.phase = DRIVE
-        left, right, done = drive_speeds(pose, self.start, self.target, self.cruise_dps, self.params)
+        if self._line is None:
+            left, right, done = drive_speeds(pose, self.start, self.target, self.cruise_dps, self.params)
+        else:
+            left, right, done = drive_on_line(pose, *self.start, *self._line, self.cruise_dps, self.params)
         if done:
             self.phase = DONE
         return left, right, done

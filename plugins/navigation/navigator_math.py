@@ -19,7 +19,7 @@ from dataclasses import dataclass
 from executive import Pose, bearing_deg, wrap180
 
 # A leg shorter than this is treated as having no direction.
-_MIN_LEG_CM = 1e-9
+MIN_LEG_CM = 1e-9
 
 
 def heading_to(x: float, y: float, tx: float, ty: float) -> float:
@@ -75,7 +75,8 @@ def _body_to_wheel_deg(body_deg: float, params: NavigatorParams) -> float:
 
 def _limit(left: float, right: float, max_dps: float) -> tuple[float, float]:
     """Scale both wheels down together so neither exceeds max_dps (keeps the curvature)."""
-    peak = max(abs(left), abs(right))
+    a, b = abs(left), abs(right)
+    peak = b if b > a else a   # max(a, b) (see drive_on_line)
     if peak <= max_dps:
         return left, right
     scale = max_dps / peak
@@ -99,28 +100,43 @@ def drive_speeds(pose: Pose, start: tuple[float, float], target: tuple[float, fl
     sx, sy = start
     leg_x, leg_y = tx - sx, ty - sy
     length = math.hypot(leg_x, leg_y)
-    if length < _MIN_LEG_CM:
+    if length < MIN_LEG_CM:
         sx, sy = pose.x_cm, pose.y_cm
         leg_x, leg_y = tx - sx, ty - sy
         length = math.hypot(leg_x, leg_y)
         if length <= params.tolerance_cm:
             return 0.0, 0.0, True
-    ux, uy = leg_x / length, leg_y / length
+    return drive_on_line(pose, sx, sy, leg_x / length, leg_y / length, length, cruise_dps, params)
+
+
+def drive_on_line(pose: Pose, sx: float, sy: float, ux: float, uy: float, length: float, cruise_dps: float,
+                  params: NavigatorParams) -> tuple[float, float, bool]:
+    """drive_speeds on a leg given by its start, unit direction and length (length >= MIN_LEG_CM):
+    a controller driving one leg works these out once (navigator.StraightLeg)."""
     along = (pose.x_cm - sx) * ux + (pose.y_cm - sy) * uy
     remaining = length - along
     if remaining <= params.tolerance_cm:
         return 0.0, 0.0, True
 
     look = along + params.lookahead_cm
-    aim = heading_to(pose.x_cm, pose.y_cm, sx + look * ux, sy + look * uy)
-    error = turn_angle(pose.theta_deg, aim)
+    # heading_to the look-ahead point and turn_angle to it, a call level less each (this runs every tick)
+    aim = bearing_deg(sx + look * ux - pose.x_cm, sy + look * uy - pose.y_cm)
+    error = wrap180(aim - pose.theta_deg)
 
+    # This runs every tick, and the builtins min() and max() cost more than the rest of it: they are
+    # written out as `b if b < a else a` (min(a, b)) and `b if b > a else a` (max(a, b)), which give
+    # the builtins' result exactly (a on a tie, as they do).
     cap = params.max_turn_rate_dps
-    turn_rate = max(-cap, min(cap, params.heading_gain_per_s * error))
+    turn_rate = params.heading_gain_per_s * error
+    turn_rate = turn_rate if turn_rate < cap else cap          # min(cap, rate)
+    turn_rate = turn_rate if turn_rate > -cap else -cap        # max(-cap, that)
     turn_dps = _body_to_wheel_deg(turn_rate, params)
 
-    slowed = max(params.min_drive_dps, cruise_dps * remaining / params.slow_radius_cm)
-    forward = min(cruise_dps, slowed) * max(0.0, math.cos(math.radians(error)))
+    slowed = cruise_dps * remaining / params.slow_radius_cm
+    slowed = slowed if slowed > params.min_drive_dps else params.min_drive_dps   # max(min_drive_dps, slowed)
+    alignment = math.cos(math.radians(error))
+    forward = ((slowed if slowed < cruise_dps else cruise_dps)                   # min(cruise_dps, slowed)
+               * (alignment if alignment > 0.0 else 0.0))                          # max(0.0, alignment)
 
     left, right = _limit(forward + turn_dps, forward - turn_dps, params.max_wheel_dps)
     return left, right, False

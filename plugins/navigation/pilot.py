@@ -46,6 +46,10 @@ from .common import fmt_point
 from .pathfinding_math import Point
 from .recovery import Recovery, WallCheck, release_corrector
 
+# the Status members, looked up once: Status.X goes through the enum machinery (~0.5 us) each time,
+# and several of these run every tick (issue 17)
+RUNNING, SUCCESS, FAILURE = Status.RUNNING, Status.SUCCESS, Status.FAILURE
+
 LEG, SETTLE, MANEUVER, RECOVER = "leg", "settle", "maneuver", "recover"
 
 
@@ -67,8 +71,12 @@ class EchoFilter:
     def valid(self, reading: Optional[float]) -> bool:
         return reading is not None and 0.0 < reading < self.no_echo_cm
 
-    def push(self, reading: Optional[float]) -> Optional[float]:
+    def add(self, reading: Optional[float]) -> None:
+        """Record a reading (push() without the median)."""
         self._readings.append(reading if self.valid(reading) else None)
+
+    def push(self, reading: Optional[float]) -> Optional[float]:
+        self.add(reading)
         echoes = self.echoes
         return statistics.median(echoes) if echoes else None
 
@@ -175,7 +183,7 @@ class WatchfulTrip(Trip):
         self.plan = list(plan)
         self.avoid = avoid
         self.emit = emit
-        self.status = Status.RUNNING
+        self.status = RUNNING
         self.reason = ""
         self.state = LEG
         self.leg: Optional[Leg] = None
@@ -195,15 +203,21 @@ class WatchfulTrip(Trip):
         self._maneuver: Optional[Maneuver] = None
         self._maneuver_until = 0.0
         self._last_distance: Optional[float] = None
+        self._field: tuple = (None, (0.0, 0.0))   # (the pathfinder's field_tiles, that field in cm)
+        self._goal: Optional[Point] = None
         self._tell_plan()
 
     # -- helpers -------------------------------------------------------------
     @property
     def goal(self) -> Optional[Point]:
-        return next((p for p, is_goal in self.plan if is_goal), None)
+        """The next goal of the plan (kept by _plan_changed: the plan changes only where it is called)."""
+        return self._goal
+
+    def _plan_changed(self) -> None:
+        self._goal = next((p for p, is_goal in self.plan if is_goal), None)
 
     def _fail(self, reason: str) -> tuple[float, float]:
-        self.status, self.reason = Status.FAILURE, reason
+        self.status, self.reason = FAILURE, reason
         self.emit("pilot_failed", reason=reason)
         return 0.0, 0.0
 
@@ -217,6 +231,7 @@ class WatchfulTrip(Trip):
 
     def _tell_plan(self) -> None:
         """The waypoints still to drive, for the trace (a viewer draws the planned path)."""
+        self._plan_changed()
         goal = self.goal
         self.emit("plan", points=[[round(x, 2), round(y, 2)] for (x, y), _ in self.plan],
                   goal=[round(goal[0], 2), round(goal[1], 2)] if goal is not None else None)
@@ -235,7 +250,7 @@ class WatchfulTrip(Trip):
 
     # -- the step ------------------------------------------------------------
     def step(self, pose: Pose, frame: SensorFrame, now: float) -> tuple[float, float]:
-        if self.status != Status.RUNNING:
+        if self.status is not RUNNING:
             return 0.0, 0.0
         raw = frame.ultrasonic_cm
         distance = self.pilot.filtered_distance(self.echo, raw)
@@ -255,7 +270,7 @@ class WatchfulTrip(Trip):
         while True:
             if self.leg is None:
                 if not self.plan:
-                    self.status = Status.SUCCESS
+                    self.status = SUCCESS
                     return 0.0, 0.0
                 point = self.plan[0][0]
                 start = (pose.x_cm, pose.y_cm)
@@ -268,6 +283,7 @@ class WatchfulTrip(Trip):
             point, is_goal = self.plan.pop(0)
             self.leg = None
             if is_goal:
+                self._plan_changed()
                 self.emit("goal_reached", point=[round(point[0], 2), round(point[1], 2)],
                           pose=[round(pose.x_cm, 2), round(pose.y_cm, 2), round(pose.theta_deg, 2)])
         if self._stalled(pose, left, right, now):
@@ -333,8 +349,11 @@ class WatchfulTrip(Trip):
         return 0.0, 0.0
 
     def _field_cm(self) -> tuple[float, float]:
-        nx, ny = self.pilot.pathfinder.field_tiles
-        return nx * TILE_CM, ny * TILE_CM
+        tiles = self.pilot.pathfinder.field_tiles
+        if tiles is not self._field[0]:   # set_field() gives a new tuple
+            nx, ny = tiles
+            self._field = (tiles, (nx * TILE_CM, ny * TILE_CM))
+        return self._field[1]
 
     def _bumped(self, pose: Pose) -> tuple[float, float]:
         """The ultrasonic reads past the walls: the robot is not where it believes (held or turned by
@@ -459,12 +478,12 @@ class WatchfulPilot(Pilot):
 
     def filtered_distance(self, own: EchoFilter, raw: Optional[float]) -> Optional[float]:
         """The distance ahead: the robot's ultrasonic_filter when it has one, else the trip's median."""
-        mine = own.push(raw)
         if self.robot is not None and self.robot.has("ultrasonic_filter"):
+            own.add(raw)   # the window is still needed for glimpses; its median is not
             ultrasonic: UltrasonicFilter = self.robot.module("ultrasonic_filter")
             value = ultrasonic.distance_cm
             return value if own.valid(value) else None
-        return mine
+        return own.push(raw)
 
     def trip(self, plan: list[tuple[Point, bool]], avoid: bool = True) -> WatchfulTrip:
         release_corrector(self.robot)   # a trip dropped while it recovered left the corrector paused

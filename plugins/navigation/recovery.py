@@ -27,12 +27,14 @@ def wall_range_cm(x: float, y: float, theta_deg: float, size_cm: tuple[float, fl
         return 0.0
     t = math.radians(theta_deg)
     ux, uy = math.sin(t), math.cos(t)
-    reach = []
+    reach = math.inf   # one of ux, uy is at least 0.7 in size
     if abs(ux) > 1e-12:
-        reach.append(((w - x) if ux > 0.0 else -x) / ux)
+        reach = ((w - x) if ux > 0.0 else -x) / ux
     if abs(uy) > 1e-12:
-        reach.append(((h - y) if uy > 0.0 else -y) / uy)
-    return min(reach)
+        along_y = ((h - y) if uy > 0.0 else -y) / uy
+        if along_y < reach:
+            reach = along_y
+    return reach
 
 
 class WallCheck:
