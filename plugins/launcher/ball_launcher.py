@@ -65,6 +65,7 @@ class CrossbowShot(ShotRun):
             position[s.motor] = position[s.motor] + s.target_deg_delta
             self.goals.append(position[s.motor])
         self.index = 0
+        self._others = [{m: 0.0 for m in ("m1", "m2") if m != s.motor} for s in steps]   # stopped while s runs
         self.approach_deg, self.min_dps, self.step_timeout_s = approach_deg, min_dps, step_timeout_s
         self.started = now
         self.start_angle: Optional[float] = None
@@ -93,8 +94,7 @@ class CrossbowShot(ShotRun):
                         f"launcher motor {s.motor} turned {turned:.0f}° of {abs(s.target_deg_delta):.0f}° in "
                         f"{self.step_timeout_s:g} s (step {self.index + 1} of {len(self.steps)}): jammed?")
             speed = max(self.min_dps, min(s.speed_dps, s.speed_dps * to_go / self.approach_deg))
-            others = {m: 0.0 for m in ("m1", "m2") if m != s.motor}
-            return {s.motor: sign * speed, **others}, False, ""
+            return {s.motor: sign * speed, **self._others[self.index]}, False, ""
         return {"m1": 0.0, "m2": 0.0}, True, ""
 
 

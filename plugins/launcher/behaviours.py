@@ -12,6 +12,10 @@ from executive import (REQUIRED, TILE_CM, BallLauncher, Behaviour, Motion, Outpu
 
 from .launcher_math import beyond_range, launch_crossings
 
+# the Status members, looked up once: Status.X goes through the enum machinery (~0.5 us) each time,
+# and several of these run every tick (issue 17)
+RUNNING, SUCCESS, FAILURE = Status.RUNNING, Status.SUCCESS, Status.FAILURE
+
 
 class Fire(Behaviour):
     TYPE = "fire"
@@ -86,13 +90,13 @@ class Fire(Behaviour):
     def update(self) -> Status:
         if self.refused:
             self.feedback_message = self.refused
-            return Status.FAILURE
+            return FAILURE
         if self.turn is not None:
             left, right, done = self.turn.step(self.robot.pose)
             self.robot.drive(left, right)
             if not done:
                 self.feedback_message = "aiming"
-                return Status.RUNNING
+                return RUNNING
             self.turn = None
         return self._fire()
 
@@ -101,16 +105,16 @@ class Fire(Behaviour):
         salvo = self.salvo
         if salvo.done:
             self.feedback_message = f"fired {salvo.fired}"
-            return Status.SUCCESS
+            return SUCCESS
         if salvo.empty:
             self.feedback_message = (f"the magazine is empty after {salvo.fired} of {salvo.count} "
                                      f"ball{'s' if salvo.count != 1 else ''}")
-            return Status.FAILURE
+            return FAILURE
         speeds, left = salvo.step(self.robot.frame.tacho_deg, self.clock.now())
         self.robot.set_speeds(**speeds)
         if salvo.error:
             self.feedback_message = salvo.error
-            return Status.FAILURE
+            return FAILURE
         if left is not None:
             if self.param("use_blackboard"):
                 self.write("balls", left)
@@ -119,9 +123,9 @@ class Fire(Behaviour):
                              pose=[round(pose.x_cm, 2), round(pose.y_cm, 2), round(pose.theta_deg, 2)])
             if salvo.done:
                 self.feedback_message = f"fired {salvo.fired}"
-                return Status.SUCCESS
+                return SUCCESS
         self.feedback_message = f"ball {salvo.fired + 1} of {salvo.count}"
-        return Status.RUNNING
+        return RUNNING
 
     def terminate(self, new_status: Status) -> None:
         if self.robot is not None:
@@ -165,19 +169,19 @@ class ChooseLaunchPoint(Behaviour):
         self._zones.register_key(key=NO_GO_KEY, access=Access.READ)
 
     def initialise(self) -> None:
-        self.outcome, self.reason = Status.FAILURE, ""
+        self.outcome, self.reason = FAILURE, ""
         try:
             given = self.read_output("launch_point") if self.written("launch_point") else None
             if given is not None:
                 self.robot.event("launch_point", point=list(given), derived=False)
-                self.outcome, self.reason = Status.SUCCESS, f"given: {list(given)}"
+                self.outcome, self.reason = SUCCESS, f"given: {list(given)}"
                 return
             point = self._derive()
         except (PortError, ValueError) as exc:
             self.reason = str(exc)
             return
         self.write("launch_point", [float(point[0]), float(point[1])])
-        self.outcome = Status.SUCCESS
+        self.outcome = SUCCESS
 
     def _planner(self) -> Optional[Pathfinder]:
         if not self.robot.has("pathfinder"):

@@ -5,6 +5,10 @@ from executive import Behaviour, Port, Status
 
 from .motion_math import ramp_speed, wheel_deg_for_distance, wheel_deg_for_rotation
 
+# the Status members, looked up once: Status.X goes through the enum machinery (~0.5 us) each time,
+# and several of these run every tick (issue 17)
+RUNNING, SUCCESS = Status.RUNNING, Status.SUCCESS
+
 TOLERANCE_DEG = 1.0  # one tachometer count
 
 
@@ -26,13 +30,13 @@ class _WheelMove(Behaviour):
         rem_l, rem_r = self.goal[0] - done_l, self.goal[1] - done_r
         if abs(rem_l) <= TOLERANCE_DEG and abs(rem_r) <= TOLERANCE_DEG:
             self.robot.drive(0.0, 0.0)
-            return Status.SUCCESS
+            return SUCCESS
         cruise = self.param("speed_dps")
         # both wheels share one speed so the motion stays straight (or in place)
         speed = ramp_speed(max(abs(rem_l), abs(rem_r)), cruise)
         self.robot.drive(_toward(rem_l, speed), _toward(rem_r, speed))
         self.feedback_message = f"{max(abs(rem_l), abs(rem_r)):.0f}° of wheel left"
-        return Status.RUNNING
+        return RUNNING
 
     def terminate(self, new_status: Status) -> None:
         if self.robot is not None:
@@ -76,4 +80,4 @@ class Stop(Behaviour):
 
     def update(self) -> Status:
         self.robot.stop_motors()
-        return Status.SUCCESS
+        return SUCCESS
