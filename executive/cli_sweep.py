@@ -8,7 +8,7 @@ import shlex
 import sys
 import time
 
-from .cli_run import DEFAULT_ROBOT, _load_run_inputs, default_robot
+from .cli_run import DEFAULT_ROBOT, _load_run_inputs, check_out, default_robot
 from .errors import EXIT_FAILED, EXIT_OK, IStallionError
 from .roles import SimulatedDriver
 
@@ -22,7 +22,7 @@ def cmd_sweep(args, registry) -> int:
 
 
 def _sweep(args, registry, stop) -> int:
-    from .sweep import TrialSpec, internal_error, prune_traces, run_sweep, summarize
+    from .sweep import TrialSpec, internal_error, prepare_plot, prune_traces, run_sweep, summarize
 
     _check_numbers(args)
     _check_sets(args)
@@ -41,12 +41,15 @@ def _sweep(args, registry, stop) -> int:
                        _abspath(field), trace_dir=os.path.abspath(out), keep_traces=args.keep_traces,
                        max_error_cm=args.max_error_cm, min_hits=args.min_hits,
                        substitute=_abspath(args.substitute), faults=_abspath(args.faults)) for i in range(args.n)]
+    check_out(out)  # a folder that cannot take sweep.json: one line, exit 2, before any trial runs
     prune_traces(out, [])  # an older sweep's traces in this folder would be taken for this one's
     t0 = time.perf_counter()
     records: list = []
     bug = None
     try:
-        run_sweep(specs, args.jobs, scheduler=args.scheduler, progress=not args.quiet, records=records, stop=stop)
+        # the picture's imports on the core the first idle worker frees, not after the last trial
+        run_sweep(specs, args.jobs, scheduler=args.scheduler, progress=not args.quiet, records=records, stop=stop,
+                  on_idle=prepare_plot)
     except KeyboardInterrupt:  # outside a trial: keep what finished
         if not stop.stop:
             stop.note("SIGINT")

@@ -13,6 +13,7 @@ written, the others listed as stopped part-way or not run.
 """
 from __future__ import annotations
 
+import _thread
 import json
 import math
 import os
@@ -20,11 +21,12 @@ import pickle
 import shutil
 import signal
 import sys
+import threading
 import time
 from dataclasses import dataclass
 
 from .coverage import merge as merge_coverage, summarize as coverage_summary
-from .errors import IStallionError
+from .errors import IStallionError, Stopped
 from .yamlsrc import file_identity
 
 
@@ -231,7 +233,8 @@ class SweepStop:
     workers get a SIGTERM), the finished ones are kept, no new one starts. A second stops it
     at once (the workers are killed). None of them raises while the results are written. Every
     signal is seen, whichever handler takes it (a trial's Runner too): Python writes each one's
-    number to the wakeup pipe this reads."""
+    number to the wakeup pipe this reads. A signal's exception that a finalizer dropped (the
+    signal came while the garbage collector ran one) is raised again after it (_on_unraisable)."""
 
     def __init__(self):
         self.signals: list[str] = []  # what stopped the sweep, in order (signal names)
@@ -240,6 +243,9 @@ class SweepStop:
         self._read = self._write = None
         self._old: dict = {}
         self._old_fd = -1
+        self._old_hook = None
+        self._raised: BaseException | None = None  # the KeyboardInterrupt the first signal raised
+        self._echoes = {signal.SIGINT: 0, signal.SIGTERM: 0}  # signals given again, not counted again
 
     def __enter__(self):
         try:
@@ -249,6 +255,7 @@ class SweepStop:
             self._old_fd = signal.set_wakeup_fd(self._write, warn_on_full_buffer=False)
             for sig in (signal.SIGINT, signal.SIGTERM):
                 self._old[sig] = signal.signal(sig, self._on_signal)
+            self._old_hook, sys.unraisablehook = sys.unraisablehook, self._on_unraisable
         except ValueError:  # not the main thread: the caller handles its own signals
             self._close_pipe()
         return self
@@ -259,6 +266,8 @@ class SweepStop:
                 signal.signal(sig, old)
         if self._write is not None:
             signal.set_wakeup_fd(self._old_fd)
+        if self._old_hook is not None:
+            sys.unraisablehook = self._old_hook
         self._close_pipe()
         return False
 
@@ -274,7 +283,25 @@ class SweepStop:
         self.poll()
         if len(self.signals) <= 1:
             self.raising = False
-            raise KeyboardInterrupt
+            self._raised = KeyboardInterrupt()
+            raise self._raised
+
+    def _on_unraisable(self, unraisable) -> None:
+        """An exception a finalizer or a callback could not raise. A signal's that a trial in this
+        process should have taken (this one's KeyboardInterrupt, or a Runner's Stopped) is given
+        again, to come once the finalizer has returned, and not printed; others go on as usual."""
+        exc = unraisable.exc_value
+        if exc is not None and exc is self._raised:
+            self._give_again(signal.SIGINT)
+        elif isinstance(exc, Stopped) and self.raising:
+            self._give_again(signal.SIGTERM)
+        else:
+            self._old_hook(unraisable)
+
+    def _give_again(self, sig: int) -> None:
+        self._echoes[sig] += 1  # its byte in the wakeup pipe is not a new signal
+        self.raising = self.raising or sig == signal.SIGINT
+        _signal_again(sig, self._give_again)
 
     def poll(self) -> None:
         """Take the signals the wakeup pipe holds."""
@@ -285,7 +312,11 @@ class SweepStop:
                 return
             if not data:
                 return
-            self.signals += [signal.Signals(b).name for b in data if b in (signal.SIGINT, signal.SIGTERM)]
+            for b in data:
+                if b in self._echoes and self._echoes[b]:
+                    self._echoes[b] -= 1
+                elif b in self._echoes:
+                    self.signals.append(signal.Signals(b).name)
 
     def note(self, what: str) -> None:
         """Stop for another reason (a KeyboardInterrupt no signal brought, a worker that died)."""
@@ -314,17 +345,33 @@ class SweepStop:
                 "not_run_seeds": sorted(s.seed for s in specs if s.seed not in done | stopped)}
 
 
+def _signal_again(sig: int, retry=None) -> None:
+    """The signal once more, from another thread 5 ms later, as if it came then: its handler
+    runs in the main thread, and must not run in the unraisable hook that calls this (it would
+    be dropped again). `retry(sig)`: what to call when it comes in the hook all the same."""
+    try:
+        threading.Thread(target=_signal_soon, args=(sig,), daemon=True).start()
+    except KeyboardInterrupt:
+        (retry or _signal_again)(sig)
+
+
+def _signal_soon(sig: int) -> None:
+    time.sleep(0.005)
+    _thread.interrupt_main(sig)
+
+
 def run_sweep(specs: list[TrialSpec], jobs: int, scheduler: str | None = None, progress: bool = True,
-              records: list | None = None, stop: SweepStop | None = None):
+              records: list | None = None, stop: SweepStop | None = None, on_idle=None):
     """Run every trial; returns the records (order of completion). Pass `records` to keep
     what finished when the sweep is interrupted, and `stop` (entered) to have it stop on
     Ctrl-C or SIGTERM and say which trials did not finish; without it, a signal ends the
-    sweep with a KeyboardInterrupt once its workers are gone."""
+    sweep with a KeyboardInterrupt once its workers are gone. `on_idle` (with jobs > 1) is
+    called once, here, when a worker has no trial left while others still run."""
     records = [] if records is None else records
     _LOADED.clear()  # files loaded for an earlier sweep are read again (they may have changed)
     if stop is None:
         with SweepStop() as stop:
-            run_sweep(specs, jobs, scheduler, progress, records, stop)
+            run_sweep(specs, jobs, scheduler, progress, records, stop, on_idle)
         if stop.stop:
             raise KeyboardInterrupt
         return records
@@ -337,7 +384,7 @@ def run_sweep(specs: list[TrialSpec], jobs: int, scheduler: str | None = None, p
         elif jobs <= 1:
             _run_here(specs, records, stop, bar)
         else:
-            _run_in_workers(specs, jobs, records, stop, bar)
+            _run_in_workers(specs, jobs, records, stop, bar, on_idle)
     finally:
         bar.close()
     return records
@@ -424,107 +471,141 @@ def _leave_the_cluster(client, pending: dict, records: list, stop: SweepStop, ba
         pass
 
 
-def _run_in_workers(specs: list[TrialSpec], jobs: int, records: list, stop: SweepStop, bar) -> None:
-    """The trials in `jobs` worker processes, one trial at a time each (a pipe per worker)."""
+def _run_in_workers(specs: list[TrialSpec], jobs: int, records: list, stop: SweepStop, bar, on_idle=None) -> None:
+    """The trials in `jobs` worker processes (a pipe each); see _Pool."""
     import multiprocessing as mp
 
     from .registry import default_registry
 
     default_registry()  # load the plugins once: forked workers inherit them, ready to run
     ctx = mp.get_context("fork" if sys.platform.startswith("linux") else "spawn")
-    todo = list(reversed(specs))
-    workers: list[_Worker] = []
+    pool = _Pool(specs, records, stop, bar, on_idle)
     try:
-        for _ in range(min(jobs, len(specs))):
-            workers.append(_Worker(ctx))
-            workers[-1].give(todo)
-        while any(w.spec for w in workers) and not stop.stop:
-            _collect(workers, todo, records, stop, bar, _GRACE_S)
+        for _ in range(min(jobs, len(specs))):  # the first trials in order, one each, then one to hold
+            pool.workers.append(_Worker(ctx))
+            pool.workers[-1].give(pool.todo, len(specs) + 1)
+        for w in pool.workers:
+            pool.top_up(w)
+        while any(w.specs for w in pool.workers) and not stop.stop:
+            pool.collect(_GRACE_S)
     except Exception as exc:  # a trial's bug: said before the workers' ends are
         if not stop.stop and not isinstance(exc, IStallionError):
             stop.note(internal_error(exc))
         raise
     finally:
-        _stop_workers(workers, records, stop, bar)
+        pool.close()
+
+
+# a worker holds its next trial while it runs one, so it never waits for this process between two;
+# only while at least this many trials per worker are left, so that at the end no trial waits
+# behind a long one while another worker is free
+_IN_HAND = 2
 
 
 class _Worker:
-    """A worker process and the trial it runs (None: idle, or told to leave)."""
+    """A worker process and the trials it was given: the first it runs (or is about to),
+    then those it holds, in order (none: idle, or told to leave)."""
 
     def __init__(self, ctx):
         self.conn, child = ctx.Pipe()
         self.proc = ctx.Process(target=_worker_main, args=(child,), daemon=True, name="istallion-sweep")
         self.proc.start()
         child.close()
-        self.spec: TrialSpec | None = None
+        self.specs: list[TrialSpec] = []
+        self.left = False
 
-    def give(self, todo: list) -> None:
-        """The next trial, or None (the worker leaves)."""
-        self.spec = todo.pop() if todo else None
+    def give(self, todo: list, ahead: int) -> None:
+        """Its next trial when it has none; one to hold while `ahead` or more wait; with none
+        to give, and none in hand, it is told to leave (None)."""
+        while todo and (not self.specs or (len(self.specs) < _IN_HAND and len(todo) >= ahead)):
+            self.specs.append(todo.pop())
+            self._send(self.specs[-1])
+        if not self.specs and not self.left:
+            self.left = True
+            self._send(None)
+
+    def _send(self, spec: TrialSpec | None) -> None:
         try:
-            self.conn.send(self.spec)
+            self.conn.send(spec)
         except OSError:  # it died: its trial is seen as lost when it is collected
             pass
 
 
-def _collect(workers: list[_Worker], todo: list, records: list, stop: SweepStop, bar, timeout: float,
-             reraise: bool = True) -> None:
-    """Wait for a result (or a signal, or a worker's end) and take what came."""
-    from multiprocessing.connection import wait
+class _Pool:
+    """The workers of one sweep and what is left to give them. `on_idle` is called once, in
+    this process, when a worker has no trial left while another still runs: a core is free
+    until the end (the command line prepares the picture there)."""
 
-    busy = [w for w in workers if w.spec is not None]
-    ready = set(wait([w.conn for w in busy] + [w.proc.sentinel for w in busy]
-                     + ([stop.fileno()] if stop.fileno() is not None else []), timeout))
-    for w in busy:
-        if w.conn in ready or w.proc.sentinel in ready:
-            error = _receive(w, records, stop, bar)
-            if error is not None and reraise:
-                raise error
-            if w.spec is None and w.proc.is_alive():
-                w.give([] if stop.stop else todo)
+    def __init__(self, specs: list[TrialSpec], records: list, stop: SweepStop, bar, on_idle=None):
+        self.todo = list(reversed(specs))
+        self.records, self.stop, self.bar, self.on_idle = records, stop, bar, on_idle
+        self.workers: list[_Worker] = []
 
+    def top_up(self, w: _Worker) -> None:
+        if self.stop.stop:
+            w.give([], 0)
+            return
+        w.give(self.todo, _IN_HAND * len(self.workers))
+        if not w.specs and self.on_idle is not None and any(o.specs for o in self.workers):
+            on_idle, self.on_idle = self.on_idle, None
+            on_idle()
 
-def _receive(w: _Worker, records: list, stop: SweepStop, bar) -> BaseException | None:
-    """A worker's message: a finished trial, a trial a signal stopped, or a trial's error
-    (returned). A worker gone without one lost its trial."""
-    seed = w.spec.seed
-    w.spec = None
-    try:
-        kind, value = w.conn.recv() if w.conn.poll() else ("lost", None)
-    except (EOFError, OSError, pickle.UnpicklingError):
-        kind, value = "lost", None
-    if kind == "done":
-        records.append(value)
-        bar.update(1)
-    elif kind == "error":  # a bug in this trial: it did not finish, the sweep stops
-        stop.interrupted_seeds.append(seed)
-        return value
-    else:
-        if kind == "lost" and not stop.stop:
+    def collect(self, timeout: float, reraise: bool = True) -> None:
+        """Wait for a result (or a signal, or a worker's end) and take what came."""
+        from multiprocessing.connection import wait
+
+        busy = [w for w in self.workers if w.specs]
+        fileno = self.stop.fileno()
+        ready = set(wait([w.conn for w in busy] + [w.proc.sentinel for w in busy]
+                         + ([fileno] if fileno is not None else []), timeout))
+        for w in busy:
+            if w.conn in ready or w.proc.sentinel in ready:
+                error = self._receive(w)
+                if error is not None and reraise:
+                    raise error
+                if w.proc.is_alive():
+                    self.top_up(w)
+
+    def _receive(self, w: _Worker) -> BaseException | None:
+        """A worker's message on its first trial: finished, stopped by a signal, or a bug in it
+        (returned). A worker gone without one lost that trial; the trials it held never started."""
+        seed = w.specs.pop(0).seed
+        try:
+            kind, value = w.conn.recv() if w.conn.poll() else ("lost", None)
+        except (EOFError, OSError, pickle.UnpicklingError):
+            kind, value = "lost", None
+        if kind == "done":
+            self.records.append(value)
+            self.bar.update(1)
+            return None
+        self.stop.interrupted_seeds.append(seed)
+        if kind == "error":  # a bug in this trial: the sweep stops
+            return value
+        if kind == "lost" and not self.stop.stop:
             w.proc.join(1)
-            stop.note(f"a worker process ended (exit code {w.proc.exitcode}) in trial {seed}")
-        stop.interrupted_seeds.append(seed)
-    return None
+            self.stop.note(f"a worker process ended (exit code {w.proc.exitcode}) in trial {seed}")
+        w.specs.clear()  # a stopped worker leaves
+        return None
 
-
-def _stop_workers(workers: list[_Worker], records: list, stop: SweepStop, bar) -> None:
-    """Every worker gone: the busy ones get a SIGTERM (their Runner ends the trial), a few
-    seconds to answer (none after a second signal), then a SIGKILL."""
-    for w in workers:
-        if w.spec is not None and w.proc.is_alive():
-            os.kill(w.proc.pid, signal.SIGTERM)
-    deadline = time.monotonic() + _GRACE_S
-    while any(w.spec for w in workers) and not stop.force and time.monotonic() < deadline:
-        _collect(workers, [], records, stop, bar, max(0.0, deadline - time.monotonic()), reraise=False)
-    for w in workers:
-        if w.spec is not None:
-            stop.interrupted_seeds.append(w.spec.seed)
-            w.spec = None
-        w.proc.join(0.5)
-        if w.proc.is_alive():
-            w.proc.kill()
-            w.proc.join(1)
-        w.conn.close()
+    def close(self) -> None:
+        """Every worker gone: the busy ones get a SIGTERM (their Runner ends the trial), a few
+        seconds to answer (none after a second signal), then a SIGKILL."""
+        self.todo.clear()  # no trial starts now
+        for w in self.workers:
+            if w.specs and w.proc.is_alive():
+                os.kill(w.proc.pid, signal.SIGTERM)
+        deadline = time.monotonic() + _GRACE_S
+        while any(w.specs for w in self.workers) and not self.stop.force and time.monotonic() < deadline:
+            self.collect(max(0.0, deadline - time.monotonic()), reraise=False)
+        for w in self.workers:
+            if w.specs:  # the first was started; those it held never were
+                self.stop.interrupted_seeds.append(w.specs[0].seed)
+                w.specs.clear()
+            w.proc.join(0.5)
+            if w.proc.is_alive():
+                w.proc.kill()
+                w.proc.join(1)
+            w.conn.close()
 
 
 def _worker_main(conn) -> None:
@@ -533,6 +614,7 @@ def _worker_main(conn) -> None:
     (its Runner stops) and the worker, which says the trial was stopped."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    sys.unraisablehook = _worker_unraisable
     read, write = os.pipe()  # signals the Runner takes are written here: how a stopped trial is told
     for fd in (read, write):
         os.set_blocking(fd, False)
@@ -559,6 +641,15 @@ def _worker_main(conn) -> None:
         conn.send(("stopped", None) if stopped else ("done", rec))
         if stopped:
             return
+
+
+def _worker_unraisable(unraisable) -> None:
+    """A worker's unraisable hook: the sweep's SIGTERM that a finalizer dropped (the trial's
+    Runner raised Stopped in it) is given again; anything else is printed as usual."""
+    if isinstance(unraisable.exc_value, Stopped):
+        _signal_again(signal.SIGTERM)
+    else:
+        sys.__unraisablehook__(unraisable)
 
 
 def _picklable(exc: Exception) -> Exception:
@@ -607,6 +698,17 @@ def print_table(s: dict) -> None:
     for name, b in (s.get("by_fault") or {}).items():
         print(f"  fault {name}: struck {b['trials']} trial(s), {b['successes']} succeeded "
               f"({100 * b['success_rate']:.0f} %)")
+
+
+def prepare_plot() -> None:
+    """Import what the picture is drawn with (about a second of CPU), so that writing it after
+    the sweep costs only the drawing: the command line calls this while the last trials run, on
+    the core a worker with nothing left to run has freed."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot  # noqa: F401  (imported once for the whole process)
+    import matplotlib.ticker  # noqa: F401
 
 
 def plot_sweep(s: dict, path: str) -> None:

@@ -97,3 +97,14 @@ def test_an_interrupted_sweep_keeps_the_finished_trials(tmp_path, monkeypatch, c
     s = json.loads((out / "sweep.json").read_text())
     assert s["interrupted"] is True and s["trials"] == 2 and [r["seed"] for r in s["records"]] == [1, 2]
     assert "interrupted after 2 of 5 trials" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("where", ["afile", "afile/sub"])
+def test_an_out_folder_that_cannot_be_used_is_one_line_and_exit_2_before_any_trial(tmp_path, capsys, where):
+    (tmp_path / "afile").write_text("x")
+    out = tmp_path / where
+    assert main(["sweep", MISSION, "-n", "2", "--robot", ROBOT, "--out", str(out), "-q"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"istallion: --out {out}: ") and err.count("\n") == 1, err
+    assert "internal error" not in err and "interrupted" not in err
+    assert (tmp_path / "afile").read_text() == "x"

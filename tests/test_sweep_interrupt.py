@@ -206,3 +206,81 @@ def test_an_interrupt_keeps_what_the_cluster_finished_before_this_process_heard(
                 run_sweep(specs, 1, cluster.scheduler_address, progress=False, records=records, stop=stop)
     assert len(records) >= 2 and all(r["status"] for r in records)
     assert not {r["seed"] for r in records} & set(stop.interrupted_seeds)
+
+
+class _SignalsInItsFinalizer:
+    """Garbage whose finalizer runs while the signal comes: the signal's handler runs inside
+    it, where an exception is not raised but printed and dropped (as when the collector frees
+    the last trial's pymunk bodies the moment Ctrl-C comes)."""
+
+    def __init__(self, sig):
+        self.sig, self.cycle = sig, self
+
+    def __del__(self):
+        os.kill(os.getpid(), self.sig)
+        for _ in range(100_000):  # the handler runs at one of these steps
+            pass
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_a_signal_that_comes_in_a_finalizer_still_stops_the_trial(sig, monkeypatch):
+    import gc
+
+    import executive.sweep as sweep_mod
+    from executive.errors import Stopped
+    from executive.sweep import SweepStop, TrialSpec, run_sweep
+
+    def on_term(signum, frame):  # what a Runner does with SIGTERM while its run goes
+        raise Stopped()
+
+    def trial(spec):
+        if spec.seed == 1:
+            return {"seed": 1}
+        old = signal.signal(signal.SIGTERM, on_term)
+        try:
+            _SignalsInItsFinalizer(sig)
+            gc.collect()
+            deadline = time.monotonic() + 8
+            while time.monotonic() < deadline:  # the trial goes on until the signal stops it
+                time.sleep(0.01)
+        finally:
+            signal.signal(signal.SIGTERM, old)
+        return {"seed": spec.seed}
+
+    monkeypatch.setattr(sweep_mod, "run_trial", trial)
+    records: list = []
+    t0 = time.monotonic()
+    with SweepStop() as stop:
+        run_sweep([TrialSpec(MISSION, ROBOT, seed, {}) for seed in (1, 2, 3)], 1, progress=False,
+                  records=records, stop=stop)
+    assert time.monotonic() - t0 < 4
+    assert records == [{"seed": 1}] and stop.interrupted_seeds == [2]
+    assert stop.signals == [signal.Signals(sig).name]  # one signal, however often it was raised
+
+
+def test_a_sigterm_that_comes_in_a_finalizer_still_stops_a_workers_trial(monkeypatch):
+    import gc
+
+    import executive.sweep as sweep_mod
+    from executive.errors import Stopped
+    from executive.sweep import TrialSpec, run_sweep
+
+    def on_term(signum, frame):  # what a worker's Runner does with a SIGTERM
+        raise Stopped()
+
+    def trial(spec):  # in a worker (forked: it inherits the patched module)
+        if spec.seed == 2:
+            return {"seed": 2}
+        signal.signal(signal.SIGTERM, on_term)
+        _SignalsInItsFinalizer(signal.SIGTERM)
+        gc.collect()
+        deadline = time.monotonic() + 8
+        while time.monotonic() < deadline:  # the trial goes on until the signal stops it
+            time.sleep(0.01)
+        return {"seed": 1}
+
+    monkeypatch.setattr(sweep_mod, "run_trial", trial)
+    t0 = time.monotonic()
+    records = run_sweep([TrialSpec(MISSION, ROBOT, seed, {}) for seed in (1, 2)], 2, progress=False)
+    assert time.monotonic() - t0 < 4
+    assert records == [{"seed": 2}]  # trial 1 was stopped (a worker told so leaves)
