@@ -9,15 +9,25 @@
 3. Per-trial start-up: in this process, the time from a trial's start (run_trial)
    to its first control cycle (loading the files, building the robot, the world
    and the tree), over the first K trials (default 20), and its share of a trial.
+4. What keeps 2 jobs under 2x (Amdahl's serial part), from the N-trial run, in CPU time
+   where it can be (so a busy machine changes it little): the main process's CPU per
+   trial (receiving, progress), the bytes a trial sends back, how often a worker had
+   to wait for its next trial, the start-up in the workers (their first trial, which
+   imports and loads the files, and the others), and the serial part after the last
+   trial (summary, sweep.json, sweep.png; the picture's imports, which `istallion sweep`
+   does while the last trials run).
 Prints tables, then {"trials", "wall_2jobs_s", "success_rate", "pos_p95_cm", "home_p95_cm",
 "speedup_trials", "wall_1job_s", "wall_2jobs_m_s", "speedup_2_vs_1", "startup_ms", "startup_share",
-"trial_ms"}.
+"trial_ms", "main_cpu_ms_per_trial", "bytes_per_trial", "worker_waits_per_trial",
+"worker_startup_ms", "worker_first_trial_startup_ms", "after_cpu_ms", "plot_import_cpu_ms"}.
 """
 from __future__ import annotations
 
 import argparse
 import json
 import os
+import pickle
+import resource
 import sys
 import time
 
@@ -26,7 +36,10 @@ sys.path.insert(0, ROOT)
 
 from executive import Pose, corner_transform  # noqa: E402
 import executive.runtime as runtime  # noqa: E402
-from executive.sweep import TrialSpec, percentiles, print_table, run_sweep, run_trial, summarize, write_sweep  # noqa: E402
+import executive.sweep as sweep  # noqa: E402
+from executive.registry import default_registry  # noqa: E402
+from executive.sweep import (TrialSpec, percentiles, prepare_plot, print_table, run_sweep, run_trial,  # noqa: E402
+                             summarize, write_sweep)
 
 MISSION = os.path.join(ROOT, "missions", "competition.yaml")
 ROBOT = os.path.join(ROOT, "missions", "robots", "sim.yaml")
@@ -43,6 +56,60 @@ def timed(n: int, jobs: int):
     t0 = time.perf_counter()
     records = run_sweep(specs(n), jobs, progress=False)
     return records, time.perf_counter() - t0
+
+
+def _cpu_s(who=resource.RUSAGE_SELF) -> float:
+    r = resource.getrusage(who)
+    return r.ru_utime + r.ru_stime
+
+
+def probed(n: int, jobs: int):
+    """timed(), with each trial measured where it runs (forked workers inherit the wrapper):
+    its start-up (CPU), its record's size, its worker's voluntary context switches; and this
+    process's CPU over the sweep, the plugins loaded before. Returns (records, wall s, probes,
+    main CPU s)."""
+    default_registry()
+    real, cycle = sweep.run_trial, runtime.Runner._cycle
+    first: list[float] = []
+
+    def first_cycle(self):
+        first.append(time.process_time())
+        self._cycle = cycle.__get__(self)  # the other cycles are not wrapped
+        return cycle(self)
+
+    def trial(spec):
+        first.clear()
+        waits, t0 = resource.getrusage(resource.RUSAGE_SELF).ru_nvcsw, time.process_time()
+        rec = real(spec)
+        rec["_probe"] = {"pid": os.getpid(), "startup_s": first[0] - t0 if first else 0.0,
+                         "bytes": len(pickle.dumps(("done", rec))), "waits_before": waits,
+                         "waits_after": resource.getrusage(resource.RUSAGE_SELF).ru_nvcsw}
+        return rec
+
+    sweep.run_trial, runtime.Runner._cycle = trial, first_cycle
+    try:
+        cpu = _cpu_s()
+        records, wall = timed(n, jobs)
+        cpu = _cpu_s() - cpu
+    finally:
+        sweep.run_trial, runtime.Runner._cycle = real, cycle
+    return records, wall, [r.pop("_probe") for r in records], cpu
+
+
+def overheads(probes: list[dict], n: int, main_cpu_s: float) -> dict:
+    """The per-trial figures of probed(): a worker's first trial (imports, files) apart."""
+    by_worker: dict[int, list] = {}
+    for p in probes:  # records come in the order they finished: each worker's in its order
+        by_worker.setdefault(p["pid"], []).append(p)
+    firsts = [ps[0] for ps in by_worker.values()]
+    rest = [p for ps in by_worker.values() for p in ps[1:]]
+    # waits between two trials of a worker: blocked reading its next one from the main process
+    waits = sum(b["waits_before"] - a["waits_after"] for ps in by_worker.values() for a, b in zip(ps, ps[1:]))
+    return {"main_cpu_ms_per_trial": round(main_cpu_s / n * 1e3, 3),
+            "bytes_per_trial": round(sum(p["bytes"] for p in probes) / len(probes)),
+            "worker_waits_per_trial": round(waits / max(1, len(rest)), 3),
+            "worker_startup_ms": round(sum(p["startup_s"] for p in rest) / max(1, len(rest)) * 1e3, 2),
+            "worker_first_trial_startup_ms": round(sum(p["startup_s"] for p in firsts) / len(firsts) * 1e3, 1)}
 
 
 def _positive(text: str) -> int:
@@ -75,6 +142,17 @@ def startup(k: int) -> tuple[float, float]:
     return (sum(f - s for f, s in zip(first, starts)) / k * 1e3, sum(e - s for e, s in zip(ends, starts)) / k * 1e3)
 
 
+def print_overheads(o: dict, n: int) -> None:
+    print(f"\nwhat keeps 2 jobs under 2x, over the {n} trials with 2 jobs:")
+    print(f"  main process: {o['main_cpu_ms_per_trial']:.2f} ms CPU per trial (receiving, progress), "
+          f"{o['bytes_per_trial']} bytes back per trial")
+    print(f"  workers: waited for their next trial {o['worker_waits_per_trial']:.2f} times per trial; "
+          f"start-up {o['worker_startup_ms']:.1f} ms CPU per trial, {o['worker_first_trial_startup_ms']:.0f} ms "
+          f"in each worker's first (imports, files)")
+    print(f"  after the last trial: {o['after_cpu_ms']} ms CPU (summary, sweep.json, sweep.png), "
+          f"+ {o['plot_import_cpu_ms']} ms of the picture's imports (istallion sweep: during the last trials)")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("-n", type=_positive, default=1000, help="trials with 2 jobs")
@@ -83,10 +161,16 @@ def main() -> None:
     ap.add_argument("--out", default=os.path.join(ROOT, "out", "bench_sweep"))
     a = ap.parse_args()
 
-    records, wall2 = timed(a.n, 2)
+    records, wall2, probes, main_cpu = probed(a.n, 2)
+    cpu = [time.process_time()]
+    prepare_plot()
+    cpu.append(time.process_time())
     s = summarize("competition", records, wall2, 2, f"istallion sim {os.path.relpath(MISSION, ROOT)} "
                   f"--set driver.randomize=true")
     write_sweep(s, a.out)
+    cpu.append(time.process_time())
+    over = {**overheads(probes, a.n, main_cpu), "after_cpu_ms": round((cpu[2] - cpu[1]) * 1e3),
+            "plot_import_cpu_ms": round((cpu[1] - cpu[0]) * 1e3)}
     print_table(s)
     for f in s["failures"]:
         print(f"  seed {f['seed']}: {f['reason']}")
@@ -99,6 +183,7 @@ def main() -> None:
     print(f"{a.n} trials with 2 jobs: {wall2:.1f} s (target <= 90 s), {wall2 / a.n * 2e3:.0f} ms per trial per job")
     print(f"per-trial start-up (files, robot, world, tree; until the first cycle), {a.k} trials in one process: "
           f"{startup_ms:.1f} ms of a {trial_ms:.0f} ms trial ({startup_ms / trial_ms:.1%})")
+    print_overheads(over, a.n)
     # where the robot really ended vs where return_to_start aims: the start corner's
     # crossing, one tile from each of its walls
     home = []
@@ -114,7 +199,7 @@ def main() -> None:
                       "pos_p95_cm": pos.get("p95"), "home_p95_cm": hp["p95"],
                       "speedup_trials": a.m, "wall_1job_s": round(wall1m, 2), "wall_2jobs_m_s": round(wall2m, 2),
                       "speedup_2_vs_1": round(speedup, 3), "startup_ms": round(startup_ms, 2),
-                      "startup_share": round(startup_ms / trial_ms, 4), "trial_ms": round(trial_ms, 1)}))
+                      "startup_share": round(startup_ms / trial_ms, 4), "trial_ms": round(trial_ms, 1), **over}))
 
 
 if __name__ == "__main__":
