@@ -157,6 +157,8 @@ class _Loader:
         self.bounded: list = []  # (where, port, value or Ref, node type): points with a `within` bound
         self.reads: list = []    # (where, node type, parameter, key): keys read by name (check, guard)
         self.texts: list = []    # (where, node type, parameter, text): {key} placeholders (log)
+        # key -> where its initial value is written; the first file read wins, as its value does
+        self.value_at: dict[str, Where] = {}
         self.depth, self.too_deep = 0, False  # how deep node() is now; whether that was too deep once
         self.loads = 0  # files included so far
 
@@ -186,6 +188,7 @@ class _Loader:
                         self.errors.append(where_key(bb, k, path).error(
                             f"blackboard key '{k}' must be a name (letters, digits, _)"))
                     pieces["blackboard"][str(k)] = plain(v)
+                    self.value_at.setdefault(str(k), where_value(bb, k, path))
                     entry = self.registry.entries.get(k)
                     problem = entry.problem(plain(v)) if entry is not None else None
                     if problem:
@@ -550,8 +553,12 @@ def _check_refs(loader: _Loader, blackboard: dict, known: set) -> None:
             try:
                 port.coerce(blackboard[ref.key])
             except PortError as exc:
+                at = loader.value_at.get(ref.key)
+                value = "" if at is None or not at.line else (
+                    f" (the value: line {at.line}:{at.col})" if at.path == w.path else
+                    f" (the value: {at.path}:{at.line}:{at.col})")
                 loader.errors.append(w.error(f"'{port.name}' refers to '{ref.key}' whose initial value "
-                                             f"does not fit: {exc}"))
+                                             f"does not fit: {exc}{value}"))
 
 
 def _check_bounded(loader: _Loader, blackboard: dict) -> None:
