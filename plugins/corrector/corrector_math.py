@@ -23,6 +23,7 @@ from __future__ import annotations
 import bisect
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 from executive import wrap360
 
@@ -124,8 +125,9 @@ def line_fix(theta_est_deg: float, s_cm: float, first: str, line_coord_cm: float
 
 # -- the odometer record and the robot's geometry ------------------------------------
 
-@dataclass(frozen=True)
-class OdoState:
+class OdoState(NamedTuple):
+    """One cycle of the odometer record (a NamedTuple: one is made every cycle, and a
+    tuple is made several times faster than a frozen dataclass)."""
     t: float
     x: float
     y: float
@@ -152,6 +154,17 @@ def turn_about(px: float, py: float, cx: float, cy: float, dtheta_deg: float) ->
     dx, dy = px - cx, py - cy
     # a heading turned clockwise by a: (sin t, cos t) -> (sin(t+a), cos(t+a))
     return cx + dx * math.cos(a) + dy * math.sin(a), cy - dx * math.sin(a) + dy * math.cos(a)
+
+
+def turn_all_about(points, cx: float, cy: float, dtheta_deg: float) -> list[tuple[float, float]]:
+    """turn_about for many points: the same floats, the angle's cosine and sine taken once."""
+    a = math.radians(dtheta_deg)
+    cos_a, sin_a = math.cos(a), math.sin(a)
+    out = []
+    for px, py in points:
+        dx, dy = px - cx, py - cy
+        out.append((cx + dx * cos_a + dy * sin_a, cy - dx * sin_a + dy * cos_a))
+    return out
 
 
 def sensor_position(x: float, y: float, heading_deg: float, behind_cm: float, separation_cm: float,

@@ -38,7 +38,7 @@ from py_trees.blackboard import Blackboard
 from executive import TILE_CM, OdometryCorrector, Pose, PortError, Setting, wrap180, wrap360
 
 from .corrector_math import (OdoState, interpolate_state, line_axis_for_heading, line_fix, nearest_axis_heading,
-                             nearest_gridline, sensor_position, turn_about)
+                             nearest_gridline, sensor_position, turn_about, turn_all_about)
 
 
 FIELD_KEY = "field_size"    # the blackboard key with the mission's field size [nx, ny], tiles
@@ -102,7 +102,12 @@ class TwoSensorCorrector(OdometryCorrector):
         self.paused_by: set[str] = set()
         self.corrections = 0
         self.rejected: dict[str, int] = {}
+        self._colour = self._odometer = None   # looked up at the first update that needs them
         self._clear()
+
+    def bind(self, robot) -> None:
+        super().bind(robot)
+        self._colour = self._odometer = None
 
     def _clear(self) -> None:
         # the corrections since the pose was last set from outside, as one rigid motion:
@@ -156,12 +161,18 @@ class TwoSensorCorrector(OdometryCorrector):
 
     # -- the service -------------------------------------------------------------
     def update(self, frame, now: float) -> None:
-        colour = self.robot.module("colour_filter")
+        # the robot's modules do not change once bound: looked up once (this runs every cycle)
+        colour = self._colour
+        if colour is None:
+            colour = self._colour = self.robot.module("colour_filter")
         if not self.active:
-            self._clear()
+            if self._states:   # else it is clear already (the record starts again after a clear)
+                self._clear()
             self._serial = colour.line_count
             return
-        odo = self.robot.module("odometer")
+        odo = self._odometer
+        if odo is None:
+            odo = self._odometer = self.robot.module("odometer")
         pose = odo.pose
         travel = float(odo.travel_cm)
         if self._states:
@@ -173,19 +184,24 @@ class TwoSensorCorrector(OdometryCorrector):
                 self._clear()
         if not self._states:
             h = pose.theta_deg
-        self._states.append(OdoState(now, pose.x_cm, pose.y_cm, h, travel))
-        self._times.append(now)
-        keep_from = bisect.bisect_left(self._times, now - self.settings["history_s"])
-        if keep_from > 0:
-            del self._states[:keep_from]
-            del self._times[:keep_from]
+        states, times = self._states, self._times
+        states.append(OdoState(now, pose.x_cm, pose.y_cm, h, travel))
+        times.append(now)
+        cutoff = now - self.settings["history_s"]
+        if times[0] < cutoff:   # else bisect would say 0: nothing to forget
+            # one cycle a time: mostly just the oldest goes (what bisect would say, without its search)
+            keep_from = 1 if times[1] >= cutoff else bisect.bisect_left(times, cutoff)
+            del states[:keep_from]
+            del times[:keep_from]
         if self._serial is None:
             self._serial = colour.line_count
             return
-        self._prune(self._states[-1])
-        for serial, side, crossing in colour.crossings_since(self._serial):
-            self._serial = serial
-            self._on_crossing(side, crossing)
+        if self._pending:
+            self._prune(self._states[-1])
+        if colour.line_count > self._serial:   # else there is no crossing after self._serial
+            for serial, side, crossing in colour.crossings_since(self._serial):
+                self._serial = serial
+                self._on_crossing(side, crossing)
 
     def _on_crossing(self, side: str, crossing) -> None:
         s = self.settings
@@ -279,8 +295,8 @@ class TwoSensorCorrector(OdometryCorrector):
     def _shift_record(self, at: OdoState, dtheta: float, dcoord: float, k: int) -> None:
         """Apply the same correction to the record, so it stays continuous with the pose."""
         out = []
-        for st in self._states:
-            x, y = turn_about(st.x, st.y, at.x, at.y, dtheta)
+        turned = turn_all_about([(st.x, st.y) for st in self._states], at.x, at.y, dtheta)
+        for st, (x, y) in zip(self._states, turned):
             if k == 0:
                 x += dcoord
             else:

@@ -158,3 +158,35 @@ def test_uncorrected_is_the_odometer_as_if_the_corrector_were_off():
     assert wrap180(raw.theta_deg - alone.theta_deg) == pytest.approx(0.0, abs=1e-6)
     c.reset()                         # a new run: nothing to undo
     assert c.uncorrected(est) == est
+
+
+def test_the_record_keeps_exactly_the_history_whatever_the_time_steps():
+    """The per-cycle pruning (mostly one state a cycle, no search) keeps what a search of the whole
+    record keeps: every state at or after now - history_s, on irregular steps (random, and jumps)."""
+    import bisect
+    import random
+
+    rng = random.Random(3)
+    odo, colour = StubOdometer(Pose(10.0, 10.0, 0.0)), StubColour()
+    robot = SimpleNamespace(geometry=Geometry(), modules={}, event=lambda kind, **d: None,
+                            simulator=None, has=lambda role: False)
+    robot.module = lambda role: {"odometer": odo, "colour_filter": colour}[role]
+    c = TwoSensorCorrector(history_s=0.5)
+    c.bind(robot)
+    t, seen = 0.0, []
+    for _ in range(2000):
+        t += rng.choice([0.02, 0.02, 0.02, rng.uniform(0.001, 0.1), rng.uniform(0.3, 1.2)])
+        seen.append(t)
+        c.update(SensorFrame(t=t), t)
+        expected = seen[bisect.bisect_left(seen, t - 0.5):]
+        assert c._times == expected and [s.t for s in c._states] == expected
+
+
+def test_a_paused_corrector_forgets_the_record_and_its_corrections():
+    c, est, _, _ = drive_north(4.0, Pose(45.72, 17.24, 0.0))
+    assert c.corrections == 1 and c.uncorrected(est) != est
+    for i in range(3):   # paused: nothing recorded, nothing to undo (every paused cycle)
+        c.pause("test")
+        c.update(SensorFrame(t=10.0 + i), 10.0 + i)
+        assert c._states == [] and c._pending == {} and c.uncorrected(est) == est
+        c.resume("test")
