@@ -50,6 +50,8 @@ class ColourMeanFilter(ColourFilter):
                                               s[f"{side}_scale"])
                          for side in self.SIDES}
         self._detectors = {side: LineDetector(s["line_below"], s["floor_above"]) for side in self.SIDES}
+        # what update needs per side, looked up once (it runs every cycle)
+        self._lanes = tuple((side, self._signals[side], self._detectors[side].push) for side in self.SIDES)
         self._count = 0
         self._events: deque[tuple[int, str, LineCrossing]] = deque(maxlen=self.EVENTS_KEPT)
         self._line_count = 0   # serial of the latest line crossing
@@ -80,19 +82,25 @@ class ColourMeanFilter(ColourFilter):
         Keep the last serial you saw and pass it next time; only the latest
         EVENTS_KEPT are remembered.
         """
-        return [e for e in self._events if e[0] > serial]
+        newer = []
+        for e in reversed(self._events):   # serials grow along the deque: stop at the first old one
+            if e[0] <= serial:
+                break
+            newer.append(e)
+        newer.reverse()
+        return newer
 
     def update(self, frame, now: float) -> None:
         fresh = False
-        for side in self.SIDES:
-            raw = frame.colour.get(side)
+        colour = frame.colour
+        for side, sig, detect in self._lanes:
+            raw = colour.get(side)
             if raw is None:
                 continue
-            sig = self._signals[side]
             if not sig.push(now, raw):
                 continue
             fresh = True
-            crossing = self._detectors[side].push(sig.t_value, sig.value)
+            crossing = detect(sig.t_value, sig.value)
             if crossing is not None:
                 self._line_count += 1
                 self._events.append((self._line_count, side, crossing))

@@ -21,11 +21,7 @@ Reducer = Callable[[Sequence[float]], float]
 SMALL = 32
 
 
-def _as_list(samples: Iterable[float]) -> list:
-    values = samples if isinstance(samples, list) else list(samples)
-    if not values:
-        raise ValueError("need at least one sample")
-    return values
+NO_SAMPLES = "need at least one sample"
 
 
 def median(samples: Iterable[float]) -> float:
@@ -34,8 +30,10 @@ def median(samples: Iterable[float]) -> float:
 
     Odd n: the middle value; even n: the mean of the two middle values.
     """
-    values = _as_list(samples)
+    values = samples if isinstance(samples, list) else list(samples)   # (a window pushes a list)
     n = len(values)
+    if not n:
+        raise ValueError(NO_SAMPLES)
     mid = n // 2
     if n <= SMALL:
         ordered = sorted(values)
@@ -52,7 +50,9 @@ def median(samples: Iterable[float]) -> float:
 
 def mean(samples: Iterable[float]) -> float:
     """Arithmetic mean."""
-    values = _as_list(samples)
+    values = samples if isinstance(samples, list) else list(samples)
+    if not values:
+        raise ValueError(NO_SAMPLES)
     return math.fsum(values) / len(values)
 
 
@@ -101,10 +101,11 @@ class MovingWindowFilter:
         self._window: deque[float] = deque(maxlen=self.size)
 
     def push(self, sample: float) -> Optional[float]:
-        self._window.append(sample)
-        if len(self._window) < self.size and not self.emit_before_full:
+        window = self._window
+        window.append(sample)
+        if len(window) < self.size and not self.emit_before_full:
             return None
-        return self.reducer(list(self._window))
+        return self.reducer(list(window))
 
     def reset(self) -> None:
         self._window.clear()
@@ -122,10 +123,7 @@ class OffsetCalibration:
     def apply(self, raw: float) -> float:
         return self.scale * raw + self.offset
 
-    __call__ = apply
-
-    def push(self, sample: float) -> float:
-        return self.apply(sample)
+    __call__ = push = apply
 
     def reset(self) -> None:
         pass

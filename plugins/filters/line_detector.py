@@ -40,11 +40,14 @@ class LineDetector:
         self.line_below = float(line_below)
         self.floor_above = float(floor_above)
         self.mid = 0.5 * (self.line_below + self.floor_above)
-        self._history: deque[tuple[float, float]] = deque(maxlen=history)
+        # the recent samples, times and values apart (no tuple to make every cycle)
+        self._times: deque[float] = deque(maxlen=history)
+        self._values: deque[float] = deque(maxlen=history)
         self.reset()
 
     def reset(self) -> None:
-        self._history.clear()
+        self._times.clear()
+        self._values.clear()
         self.state: Optional[bool] = None   # None until the signal is clearly light or dark
         self._t_enter: Optional[float] = None
         self._darkest = float("inf")
@@ -56,16 +59,16 @@ class LineDetector:
 
     def _mid_crossing(self, falling: bool) -> Optional[float]:
         """Latest crossing of the mid level in the given direction, from the history."""
-        h = self._history
-        for j in range(len(h) - 2, -1, -1):
-            t0, v0 = h[j]
-            t1, v1 = h[j + 1]
+        times, values = self._times, self._values
+        for j in range(len(values) - 2, -1, -1):
+            v0, v1 = values[j], values[j + 1]
             if (falling and v0 >= self.mid > v1) or (not falling and v0 <= self.mid < v1):
-                return _interpolate(t0, v0, t1, v1, self.mid)
+                return _interpolate(times[j], v0, times[j + 1], v1, self.mid)
         return None
 
     def push(self, t: float, value: float) -> Optional[LineCrossing]:
-        self._history.append((t, value))
+        self._times.append(t)
+        self._values.append(value)
         if self.state is None:
             if value > self.floor_above:
                 self.state = False

@@ -2,7 +2,9 @@
 window settings they share.
 
 Each control cycle (or every 1/rate_hz) a service pushes the raw sample
-through the pipeline chain(calibration, window) from filter_math and keeps
+through the calibration, then the window, of filter_math (what
+chain(OffsetCalibration, window) would pipe, applied directly: this runs
+every cycle for every sensor, and a calibration never stops a sample) and keeps
 the latest output, a counter of new outputs (so a consumer can tell a fresh
 value from the same one read twice), and the time the value stands for: the
 centre of the samples it summarises, which takes the filter's delay out of
@@ -19,7 +21,7 @@ from typing import Optional
 
 from executive import Setting
 
-from .filter_math import BatchFilter, MovingWindowFilter, OffsetCalibration, chain
+from .filter_math import BatchFilter, MovingWindowFilter, OffsetCalibration
 
 MODES = ("moving", "batch")
 
@@ -37,8 +39,12 @@ class WindowedSignal:
     """A calibrated, windowed signal; remembers when its output stands for."""
 
     def __init__(self, mode: str, size: int, reducer, offset: float, scale: float):
-        window = MovingWindowFilter(size, reducer) if mode == "moving" else BatchFilter(size, reducer)
-        self.pipeline = chain(OffsetCalibration(offset, scale), window)
+        self._window = MovingWindowFilter(size, reducer) if mode == "moving" else BatchFilter(size, reducer)
+        cal = OffsetCalibration(offset, scale)   # checks them
+        # push applies cal (scale * raw + offset) itself: a call less every cycle for every sensor
+        # (tests/test_fast_paths.py compares it with the stages chained)
+        self._scale, self._offset = cal.scale, cal.offset
+        self._window_push = self._window.push
         self.size = size
         self._times: deque[float] = deque(maxlen=size)
         self.value: Optional[float] = None
@@ -47,18 +53,19 @@ class WindowedSignal:
 
     def push(self, t: float, raw: float) -> bool:
         """Push one raw sample taken at t; True when a new output came out."""
-        self._times.append(t)
-        out = self.pipeline.push(float(raw))
+        times = self._times
+        times.append(t)
+        out = self._window_push(self._scale * float(raw) + self._offset)
         if out is None:
             return False
         self.value = out
         # the output summarises the last `size` samples: it stands for their mean time
-        self.t_value = sum(self._times) / len(self._times)
+        self.t_value = sum(times) / len(times)
         self.count += 1
         return True
 
     def reset(self) -> None:
-        self.pipeline.reset()
+        self._window.reset()
         self._times.clear()
         self.value = self.t_value = None
         self.count = 0
