@@ -20,7 +20,7 @@ class MidpointOdometer(Odometer):
     def reset(self) -> None:
         x, y, t = (float(v) for v in self.settings["start_pose"])
         self._pose = Pose(x, y, t)
-        self._last = None
+        self._last_left = self._last_right = None   # the previous tachos (two numbers: no tuple a cycle)
         self._travel_cm = 0.0
 
     @property
@@ -35,19 +35,21 @@ class MidpointOdometer(Odometer):
         return self._travel_cm
 
     def update(self, frame, now: float) -> None:
-        left, right = frame.tacho_deg.get("left"), frame.tacho_deg.get("right")
+        tacho = frame.tacho_deg
+        left, right = tacho.get("left"), tacho.get("right")
         if left is None or right is None:
             return
-        if self._last is None:
-            self._last = (left, right)
+        last_left, last_right = self._last_left, self._last_right
+        self._last_left, self._last_right = left, right
+        if last_left is None:
             return
-        dl_deg, dr_deg = left - self._last[0], right - self._last[1]
-        self._last = (left, right)
+        dl_deg, dr_deg = left - last_left, right - last_right
         if dl_deg == 0 and dr_deg == 0:
             return
         g = self.robot.geometry
-        dl = tacho_to_cm(dl_deg, g.wheel_diameter_cm)
-        dr = tacho_to_cm(dr_deg, g.wheel_diameter_cm)
+        wheel = g.wheel_diameter_cm
+        dl = tacho_to_cm(dl_deg, wheel)
+        dr = tacho_to_cm(dr_deg, wheel)
         p = self._pose
         x, y, t = self.step(p.x_cm, p.y_cm, p.theta_deg, dl, dr, g.wheelbase_cm)
         self._pose = Pose(x, y, t)
