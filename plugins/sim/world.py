@@ -69,6 +69,7 @@ from __future__ import annotations
 
 import math
 from functools import partial
+from math import cos, sin
 
 import numpy as np
 import pymunk
@@ -93,36 +94,32 @@ except ImportError:  # pragma: no cover - other pymunk builds
 G_CM_S2 = 981.0
 MOTORS = ("left", "right", "m1", "m2")
 _LEFT, _RIGHT, _M1, _M2 = range(4)
+_DRIVES = (_LEFT, _RIGHT)
 SIDES = ("left", "right")
 
 _ROBOT_TYPE, _STATIC_TYPE = 1, 2
 _ROBOT_CAT, _STATIC_CAT = 0b01, 0b10
 _WALL_THICKNESS_CM = 5.0     # thick walls: nothing tunnels through in one sub-step
 _EPS_T = 1e-9
+_CLEAR_CM = 1e-6         # margin of line_fractions' quick test, far above float rounding
 
 
 class _Draws:
-    """Standard normals and uniforms from one generator, drawn in blocks
-    (a numpy call per value would cost more than the physics)."""
+    """Standard normals and uniforms from one generator, drawn in blocks (a numpy
+    call per value would cost more than the physics); `normal()` and `uniform()`
+    each return the next value of their own stream, a new block drawn only when
+    the last one is used up."""
 
     BLOCK = 1024
 
     def __init__(self, rng: np.random.Generator):
         self.rng = rng
-        self._n, self._ni = [], 0
-        self._u, self._ui = [], 0
+        self.normal = self._stream(rng.standard_normal).__next__
+        self.uniform = self._stream(rng.random).__next__
 
-    def normal(self) -> float:
-        if self._ni == len(self._n):
-            self._n, self._ni = self.rng.standard_normal(self.BLOCK).tolist(), 0
-        self._ni += 1
-        return self._n[self._ni - 1]
-
-    def uniform(self) -> float:
-        if self._ui == len(self._u):
-            self._u, self._ui = self.rng.random(self.BLOCK).tolist(), 0
-        self._ui += 1
-        return self._u[self._ui - 1]
+    def _stream(self, draw):
+        while True:
+            yield from draw(self.BLOCK).tolist()
 
 
 class _RayCaster:
@@ -142,11 +139,12 @@ class _RayCaster:
         """Smallest hit fraction over the segments from start to each end; 1.0 when none hits."""
         best = 1.0
         if self._raw:
-            query, cp_space, flt, info, null = (_lib.cpSpaceSegmentQueryFirst, self._cp_space,
-                                                self._cp_filter, self._info, _ffi.NULL)
+            query, cp_space, flt, info = _lib.cpSpaceSegmentQueryFirst, self._cp_space, self._cp_filter, self._info
             for end in ends:
-                if query(cp_space, start, end, 0.0, flt, info) != null and info.alpha < best:
-                    best = info.alpha
+                query(cp_space, start, end, 0.0, flt, info)   # a miss leaves info.alpha at 1.0
+                alpha = info.alpha
+                if alpha < best:
+                    best = alpha
             return best
         for end in ends:
             hit = self.space.segment_query_first(start, end, 0.0, self.filter)
@@ -329,7 +327,9 @@ class World:
             space.add(track, joint)
             self._tracks.append(track)
 
-        self._hot = _HotCalls(body, self._tracks, space)
+        self._hot = hot = _HotCalls(body, self._tracks, space)
+        # the calls of every moving sub-step, unpacked at once
+        self._drive_calls = (hot.angle, hot.angular_velocity, *hot.set_track_velocity, hot.step)
         self._rays = _RayCaster(space)
         self._touching: dict = {}        # shape -> open contacts
         self._let_go: dict = {}          # shape -> time of the last separation
@@ -372,7 +372,8 @@ class World:
 
     def tacho_counts(self) -> dict[str, int]:
         """Every motor's tachometer count at once (the driver reads them each cycle)."""
-        return dict(zip(MOTORS, map(math.floor, self._angle)))
+        left, right, m1, m2 = self._angle
+        return {"left": math.floor(left), "right": math.floor(right), "m1": math.floor(m1), "m2": math.floor(m2)}
 
     def motor_angle_deg(self, motor: str) -> float:
         return self._angle[MOTORS.index(motor)]
@@ -401,12 +402,60 @@ class World:
             self._substep()
 
     def _substep(self) -> None:
-        h = self._h
-        speed, angle, cmd, dv, mean = self._speed, self._angle, self._cmd, self._dv, self._mean
-        launcher_moved = False
+        h, speed, cmd, mean, aim = self._h, self._speed, self._cmd, self._mean, self._aim
         # the launcher's motors are still most of the time: their loop is skipped then
         # (a still motor's shaft does not turn; only the drive motors' mean speeds are used)
-        for i in (range(4) if speed[_M1] or cmd[_M1] or speed[_M2] or cmd[_M2] else (_LEFT, _RIGHT)):
+        if speed[_M1] or cmd[_M1] or speed[_M2] or cmd[_M2]:
+            if self._turn_shafts(range(4), h):
+                self._launcher_update()
+        else:
+            self._turn_shafts(_DRIVES, h)
+
+        # Chipmunk first moves a body with the velocity it solved in the previous
+        # step, then solves the new one. So the wheel targets set now drive the
+        # NEXT sub-step: they are the wheels' mean speeds over it (self._aim).
+        # A command given since then changes this sub-step's speeds: add the
+        # difference to the body's velocity so the ground follows the shafts.
+        mean_left, mean_right = mean[_LEFT], mean[_RIGHT]
+        if mean_left != aim[0] or mean_right != aim[1]:
+            self._reaim(mean_left - aim[0], mean_right - aim[1])
+        if self._n_sub % self._slip_every == 0:
+            sigma = self.model.slip_sigma
+            if sigma > 0.0:
+                draw = self._slip_draws.normal
+                self._slip = [1.0 - min(abs(draw()) * sigma, 1.0), 1.0 - min(abs(draw()) * sigma, 1.0)]
+        aim[0] = aim_left = speed[_LEFT] if speed[_LEFT] == cmd[_LEFT] else self._next_mean_speed(_LEFT)
+        aim[1] = aim_right = speed[_RIGHT] if speed[_RIGHT] == cmd[_RIGHT] else self._next_mean_speed(_RIGHT)
+        (cm_left, cm_right), (slip_left, slip_right) = self._cm_per_deg, self._slip
+        v_left = aim_left * cm_left * slip_left
+        v_right = aim_right * cm_right * slip_right
+        if v_left == 0.0 and v_right == 0.0 and self._at_rest:
+            return
+        get_angle, get_angular_velocity, set_left, set_right, step = self._drive_calls
+        phi = get_angle() + get_angular_velocity() * h      # where this step's move leaves it
+        half_base = self._half_base
+        omega = (v_right - v_left) / (2.0 * half_base)     # counter-clockwise, rad/s
+        v = 0.5 * (v_left + v_right)
+        mid = phi + 0.5 * omega * h                        # midpoint rule for the arc
+        vx, vy = v * cos(mid), v * sin(mid)
+        # contact-point velocity of a rigid body: v_centre + ω × r_wheel
+        spin = omega * half_base
+        cx, cy = spin * cos(phi), spin * sin(phi)
+        set_left((vx - cx, vy - cy))
+        set_right((vx + cx, vy + cy))
+        step(h)
+        if v_left == 0.0 and v_right == 0.0:
+            bx, by = self._hot.velocity()
+            self._at_rest = abs(bx) + abs(by) < 1e-9 and abs(get_angular_velocity()) < 1e-9
+        else:
+            self._at_rest = False
+
+    def _turn_shafts(self, motors, h: float) -> bool:
+        """Each motor's speed toward its command (acceleration-limited) and its shaft
+        turned by the mean speed over the sub-step; whether a launcher shaft turned."""
+        speed, angle, cmd, dv, mean = self._speed, self._angle, self._cmd, self._dv, self._mean
+        launcher_moved = False
+        for i in motors:
             v, c = speed[i], cmd[i]
             if v != c:
                 step = dv[i]
@@ -417,45 +466,7 @@ class World:
             if v:
                 angle[i] += v * h
                 launcher_moved = launcher_moved or i >= _M1
-        if launcher_moved:
-            self._launcher_update()
-
-        # Chipmunk first moves a body with the velocity it solved in the previous
-        # step, then solves the new one. So the wheel targets set now drive the
-        # NEXT sub-step: they are the wheels' mean speeds over it (self._aim).
-        # A command given since then changes this sub-step's speeds: add the
-        # difference to the body's velocity so the ground follows the shafts.
-        aim = self._aim
-        if mean[_LEFT] != aim[0] or mean[_RIGHT] != aim[1]:
-            self._reaim(mean[_LEFT] - aim[0], mean[_RIGHT] - aim[1])
-        if self._n_sub % self._slip_every == 0:
-            sigma = self.model.slip_sigma
-            if sigma > 0.0:
-                draw = self._slip_draws.normal
-                self._slip = [1.0 - min(abs(draw()) * sigma, 1.0), 1.0 - min(abs(draw()) * sigma, 1.0)]
-        aim[0] = speed[_LEFT] if speed[_LEFT] == cmd[_LEFT] else self._next_mean_speed(_LEFT)
-        aim[1] = speed[_RIGHT] if speed[_RIGHT] == cmd[_RIGHT] else self._next_mean_speed(_RIGHT)
-        v_left = aim[0] * self._cm_per_deg[0] * self._slip[0]
-        v_right = aim[1] * self._cm_per_deg[1] * self._slip[1]
-        if v_left == 0.0 and v_right == 0.0 and self._at_rest:
-            return
-        hot = self._hot
-        phi = hot.angle() + hot.angular_velocity() * h      # where this step's move leaves it
-        omega = (v_right - v_left) / (2.0 * self._half_base)   # counter-clockwise, rad/s
-        v = 0.5 * (v_left + v_right)
-        mid = phi + 0.5 * omega * h                        # midpoint rule for the arc
-        vx, vy = v * math.cos(mid), v * math.sin(mid)
-        # contact-point velocity of a rigid body: v_centre + ω × r_wheel
-        spin = omega * self._half_base
-        cx, cy = spin * math.cos(phi), spin * math.sin(phi)
-        hot.set_track_velocity[0]((vx - cx, vy - cy))
-        hot.set_track_velocity[1]((vx + cx, vy + cy))
-        hot.step(h)
-        if v_left == 0.0 and v_right == 0.0:
-            bx, by = hot.velocity()
-            self._at_rest = abs(bx) + abs(by) < 1e-9 and abs(hot.angular_velocity()) < 1e-9
-        else:
-            self._at_rest = False
+        return launcher_moved
 
     def _reaim(self, d_left_dps: float, d_right_dps: float) -> None:
         """Add a change of the wheels' speeds for this sub-step to the body's motion:
@@ -559,6 +570,20 @@ class World:
 
     def line_fractions(self) -> list[float]:
         """Fraction of each sensor's footprint on a gridline (left, right)."""
+        T, reach = self._lines[0], self._lines[5]
+        x, y, hx, hy = self._frame()
+        behind, half = self._colour_offsets
+        # both sensors lie within half·|hy| across x and half·|hx| across y of the point
+        # midway between them: when every gridline is farther than that plus the
+        # footprint's reach in both directions, neither sees a line (most of the time)
+        gx, gy = (x - behind * hx) % T, (y - behind * hy) % T
+        ex, ey = half * abs(hy) + reach + _CLEAR_CM, half * abs(hx) + reach + _CLEAR_CM
+        if ex < gx < T - ex and ey < gy < T - ey:
+            return [0.0, 0.0]
+        return self._line_fractions_exact()
+
+    def _line_fractions_exact(self) -> list[float]:
+        """line_fractions for any sensor position: each footprint against its nearest gridlines."""
         T, nx, ny, half_w, r, reach = self._lines
         out = []
         for px, py in self.colour_sensor_positions():

@@ -2,9 +2,11 @@
 from __future__ import annotations
 
 import pymunk
+import pytest
 
 from executive.geometry import Pose
 from plugins.sim.tests.helpers import drive, world
+from plugins.sim.world import MOTORS
 
 
 def _count_casts(w):
@@ -52,3 +54,56 @@ def test_a_sub_step_calls_chipmunk_directly_not_pymunks_wrapper(monkeypatch):
     drive(w, 300.0, 300.0)
     w.step(1.0)
     assert w.true_pose().distance_to(w.start_pose) > 10.0 and calls == []
+
+
+def test_the_quick_line_test_gives_the_exact_fractions_everywhere():
+    # seeded random poses over whole fields, half of them put on or next to a gridline
+    import random
+    rnd = random.Random(17)
+    quick = 0
+    for name in ("default.yaml", "empty.yaml", "clear.yaml"):
+        w = world(name)
+        T, (nx, ny) = w.field.tile_cm, w.field.size_tiles
+        for k in range(3000):
+            x, y = rnd.uniform(15.0, nx * T - 15.0), rnd.uniform(15.0, ny * T - 15.0)
+            if k % 2:   # the midpoint between the sensors near a line, within its reach ± the sensors' spread
+                x = round(x / T) * T + rnd.uniform(-8.0, 8.0)
+            heading = rnd.choice([0.0, 90.0, 180.0, 270.0]) if k % 3 == 0 else rnd.uniform(0.0, 360.0)
+            w.place(Pose(x, y, heading))
+            fast = w.line_fractions()
+            quick += fast == [0.0, 0.0] and w._line_fractions_exact() == [0.0, 0.0]
+            assert fast == w._line_fractions_exact(), (name, x, y, heading)
+    assert quick > 1000      # the quick path was taken (and agreed) often
+
+
+def test_the_tacho_counts_name_every_motor_in_order():
+    w = world("default.yaml")
+    for motor, dps in zip(("left", "right", "m1", "m2"), (300.0, -200.0, 100.0, -50.0)):
+        w.set_motor_speed(motor, dps)
+    w.step(0.37)
+    counts = w.tacho_counts()
+    assert list(counts) == list(MOTORS) and counts == {m: w.tacho_deg(m) for m in MOTORS}
+    assert counts["left"] > 0 > counts["right"]
+
+
+def test_the_draws_come_in_blocks_in_the_order_they_are_needed():
+    import numpy as np
+
+    from plugins.sim.world import _Draws
+    draws, ref = _Draws(np.random.default_rng(5)), np.random.default_rng(5)
+    normals = [draws.normal() for _ in range(1500)]           # two blocks of normals, then one of uniforms
+    uniforms = [draws.uniform() for _ in range(10)]
+    block = _Draws.BLOCK
+    expected_normals = ref.standard_normal(block).tolist() + ref.standard_normal(block).tolist()
+    assert normals == expected_normals[:1500] and uniforms == ref.random(block).tolist()[:10]
+
+
+def test_a_ray_that_misses_does_not_change_the_nearest_hit():
+    # the raw query leaves its info's alpha at 1.0 on a miss; a hit before or after a miss counts alone
+    w = world("empty.yaml")
+    w.place(Pose(180.0, 180.0, 90.0))            # the east wall's face 185.76 cm ahead of the axle
+    sx, sy = 188.0, 180.0
+    hit = w._rays.nearest((sx, sy), [(sx + 256.0, sy)])
+    assert hit == w._rays.nearest((sx, sy), [(sx + 10.0, sy), (sx + 256.0, sy), (sx, sy + 5.0)])
+    assert hit == w._rays.nearest((sx, sy), [(sx + 256.0, sy), (sx + 10.0, sy)]) == pytest.approx(177.76 / 256.0)
+    assert w._rays.nearest((sx, sy), [(sx + 10.0, sy + 1.0), (sx + 5.0, sy)]) == 1.0   # nothing within 10 cm

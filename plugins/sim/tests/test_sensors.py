@@ -53,10 +53,11 @@ def test_ultrasonic_sample_period_holds_the_value():
         w.step(0.02)
         first.append(w.ultrasonic_cm())
     assert len(set(first)) == 1
-    draws_before = w._us_draws._ui
+    uniform, draws = w._us_draws.uniform, []
+    w._us_draws.uniform = lambda: draws.append(1) or uniform()
     w.step(0.02)
     w.ultrasonic_cm()
-    assert w._us_draws._ui == draws_before + 1      # a new sample was drawn at 0.1 s
+    assert draws == [1]      # a new sample was drawn at 0.1 s
 
 
 def test_ultrasonic_out_of_range_reads_255():
