@@ -16,6 +16,8 @@ from .errors import IStallionError
 # one node's counts: [ticks, successes, failures, running, first_t, last_t]
 _TICKS, _SUCCESS, _FAILURE, _RUNNING, _FIRST, _LAST = range(6)
 FIELDS = ("ticks", "success", "failure", "running", "first_t", "last_t")
+# read once: each `Status.RUNNING` is a Python-level descriptor call (enum members, Python 3.11)
+_RUNNING_STATUS, _SUCCESS_STATUS, _FAILURE_STATUS = Status.RUNNING, Status.SUCCESS, Status.FAILURE
 
 
 class CoverageVisitor(py_trees.visitors.VisitorBase):
@@ -34,18 +36,25 @@ class CoverageVisitor(py_trees.visitors.VisitorBase):
         self._t = self._now()  # the tick's time, read once (this runs for every node ticked)
 
     def run(self, behaviour) -> None:
-        row = self._row[id(behaviour)]
-        row[_TICKS] += 1
-        status = behaviour.status
-        if status is Status.RUNNING:
-            row[_RUNNING] += 1
-        elif status is Status.SUCCESS:
-            row[_SUCCESS] += 1
-        elif status is Status.FAILURE:
-            row[_FAILURE] += 1
-        if row[_FIRST] is None:
-            row[_FIRST] = self._t
-        row[_LAST] = self._t
+        self.count((behaviour,))
+
+    def count(self, ticked) -> None:
+        """run() for each node `ticked` yields (a tick: `count(root.tick())`), in one loop:
+        the status each node has when the tick yields it."""
+        rows, t = self._row, self._t
+        for node in ticked:
+            row = rows[id(node)]
+            row[_TICKS] += 1
+            status = node.status
+            if status is _RUNNING_STATUS:
+                row[_RUNNING] += 1
+            elif status is _SUCCESS_STATUS:
+                row[_SUCCESS] += 1
+            elif status is _FAILURE_STATUS:
+                row[_FAILURE] += 1
+            if row[_FIRST] is None:
+                row[_FIRST] = t
+            row[_LAST] = t
 
     def report(self) -> list[dict]:
         """Per node, in the start line's order: name and the counts."""

@@ -84,7 +84,8 @@ class Robot:
     @property
     def pose(self) -> Pose:
         """The pose estimate (the odometer's)."""
-        return self.module("odometer").pose
+        odometer = self.modules.get("odometer")   # every tick: the short way first
+        return (odometer if odometer is not None else self.module("odometer")).pose
 
     def set_pose(self, pose: Pose) -> None:
         self.module("odometer").set_pose(pose)

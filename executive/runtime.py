@@ -74,6 +74,7 @@ class RunResult:
 
 
 _ZERO = {m: 0.0 for m in MOTORS}
+_RUNNING = Status.RUNNING   # read once: each `Status.RUNNING` is a Python-level descriptor call (Python 3.11)
 
 
 def build_robot(config: RobotConfig, clock, emit=None, overrides: dict | None = None,
@@ -163,18 +164,21 @@ class Recorder:
 
     def tick(self, ticks: int, now: float, robot: Robot, has_odometer: bool) -> None:
         """The tick's line: changed statuses and keys, the poses, the driver's events first."""
-        changes, feedback = self.tracker.node_changes()
-        bb = self.tracker.bb_changes()
+        tracker, history = self.tracker, self.history
+        changes, feedback = tracker.node_changes()
+        bb = tracker.bb_changes()
         est = robot.pose if has_odometer else None
         truth = robot.true_pose()
         e = tr = None
         if est is not None:
             e = (est.x_cm, est.y_cm, est.theta_deg)
-            self.history["est"].append([now, *e])
+            history["est"].append([now, *e])
         if truth is not None:
             tr = (truth.x_cm, truth.y_cm, truth.theta_deg)
-            self.history["true"].append([now, *tr])
-        self.driver_events(now, robot.driver.drain_events())
+            history["true"].append([now, *tr])
+        events = robot.driver.drain_events()
+        if events:
+            self.driver_events(now, events)
         us = robot.frame.ultrasonic_cm
         if us == self.last_us:
             us = None
@@ -274,6 +278,8 @@ class Runner:
             self.faults.watch(self.root, self.robot.module("link") if self.robot.has("link") else None)
         self.tree.visitors.append(self.coverage)
         self.services = service_schedule(self.robot, self.config)
+        control = self.config.control   # frozen: read once, not every cycle (tick_every computes)
+        self.period_s, self.tick_every = control.period_s, control.tick_every
         self.status, self.reason, self.errors = Status.INVALID, "", []
         self.cycle = self.ticks = 0
         self.applied: dict = {}
@@ -336,12 +342,12 @@ class Runner:
 
     def _cycle(self) -> None:
         """One control cycle; raises _Ended when the run is over."""
-        robot, driver = self.robot, self.robot.driver
+        robot, driver, period = self.robot, self.robot.driver, self.period_s
         if self.recorder.trace.error is not None:  # it failed in an event a behaviour wrote
             raise self.recorder.trace.error
         frame = driver.read()
         if self.faults is not None:  # they strike between the driver and the modules
-            frame = self.faults.read(frame, self.clock.now(), self.config.control.period_s)
+            frame = self.faults.read(frame, self.clock.now(), period)
         robot.frame = frame
         now = self.clock.now()
         cycle = self.cycle
@@ -354,50 +360,34 @@ class Runner:
             if self.applied != _ZERO:
                 driver.command(_ZERO)
                 self.applied = dict(_ZERO)
-        elif cycle % self.config.control.tick_every == 0:
+        elif cycle % self.tick_every == 0:
             self._tick(now)
         wanted = robot.commands if self.faults is None else self.faults.commands(robot.commands)
         if not robot.paused and wanted != self.applied:  # most cycles: nothing new
             # only what changed: a motor not named keeps its last command
-            changed = {m: v for m, v in wanted.items() if self.applied.get(m) != v}
+            applied = self.applied
+            changed = {m: v for m, v in wanted.items() if applied.get(m) != v}
             if changed:
                 driver.command(changed)
-                self.applied.update(changed)
-        period = self.config.control.period_s
+                applied.update(changed)
         if robot.simulator is not None:
             robot.simulator.advance(period)
         self.clock.advance(period)
-        self.cycle += 1
+        self.cycle = cycle + 1
         if now >= self.max_time_s:
             raise _Ended(Status.FAILURE, f"time limit of {self.max_time_s:g} s reached")
 
     def _tick(self, now: float) -> None:
         """Tick the tree once and record it; raises _Ended when the root stopped running."""
         tree, root = self.tree, self.root
-        visitors = tree.visitors
-        if tree.pre_tick_handlers or tree.post_tick_handlers or any(v.full for v in visitors):
+        if any([v.full for v in tree.visitors]):
             tree.tick()
-        elif visitors:  # BehaviourTree.tick without its whole-tree pass for full visitors (none here)
-            for v in visitors:
-                v.initialise()
-            if len(visitors) == 1:  # the usual case (coverage): one call per node ticked
-                run = visitors[0].run
-                for node in root.tick():
-                    run(node)     # what node.visit(v) does
-            else:
-                for node in root.tick():
-                    for v in visitors:
-                        v.run(node)
-            for v in visitors:
-                v.finalise()
-            tree.count += 1
-        else:  # nothing watches the tick: skip BehaviourTree's per-node visitor pass
-            root.tick_once()
-            tree.count += 1
+        else:
+            _tick_tree(tree, root, self.coverage)
         self.ticks += 1
         self.status = root.status
         self.recorder.tick(self.ticks, now, self.robot, self.has_odometer)
-        if self.status != Status.RUNNING:
+        if self.status is not _RUNNING:
             raise _Ended(self.status, _reason(root, self.status))
 
     def _shutdown(self) -> None:
@@ -529,6 +519,35 @@ class Runner:
                          time_limit=limit.record() if (limit := time_limit_of(self.root)) else None)
 
 
+def _tick_tree(tree, root, coverage: CoverageVisitor) -> None:
+    """What BehaviourTree.tick does when no visitor is a full one (a run has one visitor, the
+    coverage counter), without its second pass over the whole tree that only full visitors
+    need: the handlers before, the visitors told of each node the tick yields (what
+    node.visit(v) does), the handlers after."""
+    visitors = tree.visitors
+    for handler in tree.pre_tick_handlers:
+        handler(tree)
+    for v in visitors:
+        v.initialise()
+    if len(visitors) == 1 and visitors[0] is coverage:  # the usual case: its run() in one loop
+        coverage.count(root.tick())
+    elif len(visitors) == 1:  # one call per node ticked
+        run = visitors[0].run
+        for node in root.tick():
+            run(node)
+    elif visitors:
+        for node in root.tick():
+            for v in visitors:
+                v.run(node)
+    else:  # nothing watches the tick
+        root.tick_once()
+    for v in visitors:
+        v.finalise()
+    for handler in tree.post_tick_handlers:
+        handler(tree)
+    tree.count += 1
+
+
 def _reason(root, status) -> str:
     """Why the run ended: the node that really failed, with its own feedback. Under a time
     limit: the mission's own reason, or the limit's and what on_timeout did."""
@@ -614,12 +633,16 @@ class _GivenValues:
                 self.given[k] = v
 
     def _after(self, tree) -> None:
-        storage = Blackboard.storage
+        storage, after = Blackboard.storage, self.after
         for k in self.keys:
-            self.after[k] = copy.deepcopy(storage.get(k))
+            v = storage.get(k)
+            after[k] = v if v.__class__ in _ATOMIC else copy.deepcopy(v)   # what deepcopy gives for these
 
     def values(self) -> dict:
         return {k.lstrip("/"): v for k, v in self.given.items() if v is not None}
+
+
+_ATOMIC = (int, float, str, bool, type(None))
 
 
 def _same_value(a, b) -> bool:

@@ -25,6 +25,8 @@ from .errors import OutputError
 VERSION = 4  # 2: `feedback` in tick lines, each node's type and params, `errors` in the end line; 3: `coverage` in the end line;
 # 4: `success`, `objectives` and `time_limit` in the end line
 _MISSING = object()
+# a tick line with both poses and nothing else changed (most ticks), up to its "us"
+_POSES_TICK = '{"type":"tick","tick":%d,"t":%r,"est":[%.4f,%.4f,%.4f],"true":[%.4f,%.4f,%.4f]'
 
 
 def _jsonable(value: Any) -> Any:
@@ -110,14 +112,15 @@ class Trace:
         more than the rest of the executive's work in a tick."""
         if self.stream is None:
             return
-        head = '{"type":"tick","tick":%d,"t":%r' % (tick, round(t, 6))
-        if not (nodes or feedback or bb) and est is not None and true is not None:  # most ticks
-            line = head + ',"est":[%.4f,%.4f,%.4f],"true":[%.4f,%.4f,%.4f]' % (*est, *true)
+        if not (nodes or feedback or bb) and est is not None and true is not None:  # most ticks: one format
+            line = _POSES_TICK % (tick, round(t, 6), *est, *true)
             if us is not None:
-                line += ',"us":%s' % (repr(round(us, 2)) if math.isfinite(us) else '"%s"' % us)
-            self._put((line + "}\n").encode("utf-8"))
+                line += ',"us":%s}\n' % (repr(round(us, 2)) if math.isfinite(us) else '"%s"' % us)
+            else:
+                line += "}\n"
+            self._put(line.encode("utf-8"))
             return
-        parts = [head]
+        parts = ['{"type":"tick","tick":%d,"t":%r' % (tick, round(t, 6))]
         if nodes:
             parts += [',"nodes":', _strings(nodes, encode_basestring_ascii)]
         if feedback:
@@ -175,25 +178,32 @@ class ChangeTracker:
         return status, feedback
 
     def bb_changes(self) -> dict:
-        out = {}
+        """{key: value} of the keys whose value changed since the last call (None: removed).
+        A list or dict is kept as a deep copy and compared by value (a node may change
+        one in place); anything else held as the same object is unchanged."""
         last = self.last_bb
-        for k, v in self.storage.items():
+        storage = self.storage
+        try:  # most ticks: nothing changed, and one comparison in C says so (`is`, then ==, per key)
+            if last == storage:   # each last value first, as below
+                return {}
+        except Exception:  # arrays and odd objects: key by key
+            pass
+        out = {}
+        for k, v in storage.items():
             p = last.get(k, _MISSING)
-            if p is v and v.__class__ not in (list, dict):   # _same's first case, without the call
+            if p is v:   # not a list or dict (those are kept as copies): unchanged
                 continue
-            if p is _MISSING or not _same(p, v):
-                last[k] = copy.deepcopy(v) if isinstance(v, (list, dict)) else v
-                out[k.lstrip("/")] = v
-        for k in [k for k in last if k not in self.storage]:
-            del last[k]
-            out[k.lstrip("/")] = None
+            if p is not _MISSING:
+                try:
+                    if p == v:
+                        continue
+                except Exception:  # arrays and odd objects: treat as changed
+                    pass
+            last[k] = copy.deepcopy(v) if isinstance(v, (list, dict)) else v
+            out[k.lstrip("/")] = v
+        if len(last) != len(storage):   # every key of storage is in last now: some were removed
+            for k in [k for k in last if k not in storage]:
+                del last[k]
+                out[k.lstrip("/")] = None
         return out
 
-
-def _same(a: Any, b: Any) -> bool:
-    if a is b and not isinstance(a, (list, dict)):
-        return True
-    try:
-        return bool(a == b)
-    except Exception:  # arrays and odd objects: treat as changed
-        return False

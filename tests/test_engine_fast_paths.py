@@ -1,0 +1,207 @@
+"""The engine's per-cycle shortcuts give what the general code gives (issue 17: exact savings only):
+the blackboard change tracker, the tick line's one-format path, the coverage counter's one loop
+and Robot.pose. Each is compared with a reference (the code before the shortcut) on seeded
+random cases."""
+from __future__ import annotations
+
+import copy
+import io
+import math
+import random
+
+import numpy as np
+import pytest
+from py_trees.common import Status
+
+from executive.coverage import CoverageVisitor
+from executive.robot import MissingModule, Robot
+from executive.trace import ChangeTracker, Trace, dumps
+from executive.clock import SimClock
+
+_MISSING = object()
+
+
+class _OldTracker:
+    """ChangeTracker.bb_changes as it was, before the whole-dict comparison and the inlined _same."""
+
+    def __init__(self, storage):
+        self.storage, self.last_bb = storage, {}
+
+    def bb_changes(self) -> dict:
+        out, last = {}, self.last_bb
+        for k, v in self.storage.items():
+            p = last.get(k, _MISSING)
+            if p is v and v.__class__ not in (list, dict):
+                continue
+            if p is _MISSING or not _old_same(p, v):
+                last[k] = copy.deepcopy(v) if isinstance(v, (list, dict)) else v
+                out[k.lstrip("/")] = v
+        for k in [k for k in last if k not in self.storage]:
+            del last[k]
+            out[k.lstrip("/")] = None
+        return out
+
+
+def _old_same(a, b) -> bool:
+    if a is b and not isinstance(a, (list, dict)):
+        return True
+    try:
+        return bool(a == b)
+    except Exception:
+        return False
+
+
+class _Root:
+    def iterate(self):
+        return iter(())
+
+
+def _value(rng: random.Random):
+    kind = rng.randrange(8)
+    if kind == 0:
+        return rng.randrange(3)
+    if kind == 1:
+        return rng.choice([0.5, 1.0, math.nan, math.inf])
+    if kind == 2:
+        return [rng.randrange(3), rng.randrange(3)]
+    if kind == 3:
+        return {"a": rng.randrange(2)}
+    if kind == 4:
+        return (rng.randrange(2), [rng.randrange(2)])
+    if kind == 5:
+        return np.array([rng.randrange(2), 1])
+    if kind == 6:
+        return rng.choice(["x", "y", None, True])
+    return [[rng.randrange(2)], {"b": [rng.randrange(2)]}]
+
+
+def _mutate(rng: random.Random, storage: dict) -> None:
+    """A tick's writes: new values, the same value again, in-place changes, removals."""
+    for _ in range(rng.randrange(4)):
+        key = "/k%d" % rng.randrange(6)
+        op = rng.randrange(6)
+        if op == 0 and key in storage:
+            del storage[key]
+        elif op == 1 and isinstance(storage.get(key), list) and storage[key]:
+            storage[key][0] = rng.randrange(3)           # in place
+        elif op == 2 and isinstance(storage.get(key), dict):
+            storage[key]["a"] = rng.randrange(2)        # in place
+        elif op == 3 and key in storage:
+            storage[key] = copy.copy(storage[key])       # an equal copy
+        else:
+            storage[key] = _value(rng)
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_bb_changes_as_before(seed):
+    rng = random.Random(seed)
+    storage_new, storage_old = {}, {}
+    new, old = ChangeTracker(_Root(), storage_new), _OldTracker(storage_old)
+    for _ in range(60):
+        _mutate(random.Random(rng.random()), storage_new)
+        storage_old.clear()
+        storage_old.update(storage_new)   # the same objects in both
+        assert dumps(new.bb_changes()) == dumps(old.bb_changes())
+
+
+def _old_write_tick(tick, t, est, true, us) -> str:
+    """Trace.write_tick's general path (every line with changes takes it), with no changes."""
+    parts = ['{"type":"tick","tick":%d,"t":%r' % (tick, round(t, 6))]
+    if est is not None:
+        parts.append(',"est":[%.4f,%.4f,%.4f]' % est)
+    if true is not None:
+        parts.append(',"true":[%.4f,%.4f,%.4f]' % true)
+    if us is not None:
+        parts.append(',"us":%s' % (repr(round(us, 2)) if math.isfinite(us) else '"%s"' % us))
+    return "".join(parts) + "}\n"
+
+
+class _Sink(io.RawIOBase):
+    def __init__(self):
+        self.data = b""
+
+    def write(self, b):
+        self.data += bytes(b)
+        return len(b)
+
+
+def test_the_poses_only_tick_line_is_the_general_one():
+    rng = random.Random(17)
+    for i in range(2000):
+        sink = _Sink()
+        trace = Trace(sink, "x")
+        t = rng.choice([0.0, rng.uniform(0, 900), round(rng.uniform(0, 900), 2), 1e-7])
+        est = tuple(rng.uniform(-1e4, 1e4) for _ in range(3))
+        true = tuple(rng.choice([rng.uniform(-500, 500), -0.0, 1e-9, 0.00005]) for _ in range(3))
+        us = rng.choice([None, rng.uniform(0, 255), math.inf, math.nan, 255.0])
+        trace.write_tick(i, t, {}, {}, {}, est, true, us)
+        assert sink.data.decode() == _old_write_tick(i, t, est, true, us)
+
+
+class _Node:
+    def __init__(self, name):
+        self.name, self.status = name, Status.INVALID
+
+
+class _Tree:
+    def __init__(self, nodes):
+        self.nodes = nodes
+
+    def iterate(self):
+        return iter(self.nodes)
+
+
+def _old_run(rows, node, t) -> None:
+    """CoverageVisitor.run as it was, one call per node."""
+    row = rows[id(node)]
+    row[0] += 1
+    if node.status == Status.RUNNING:
+        row[3] += 1
+    elif node.status == Status.SUCCESS:
+        row[1] += 1
+    elif node.status == Status.FAILURE:
+        row[2] += 1
+    if row[4] is None:
+        row[4] = t
+    row[5] = t
+
+
+def test_coverage_count_is_run_per_node():
+    rng = random.Random(3)
+    nodes = [_Node(f"n{i}") for i in range(8)]
+    now = SimClock()
+    visitor = CoverageVisitor(_Tree(nodes), now.now)
+    rows = {id(n): [0, 0, 0, 0, None, None] for n in nodes}
+
+    for _ in range(300):
+        now.advance(0.04)
+        visitor.initialise()
+        chosen = rng.sample(nodes, rng.randrange(len(nodes)))
+        seen = []
+
+        def ticked():  # a tick yields each node with the status it has then
+            for node in chosen:
+                node.status = rng.choice(list(Status))
+                seen.append((node, node.status))
+                yield node
+        visitor.count(ticked())
+        for node, status in seen:
+            node.status = status
+            _old_run(rows, node, now.now())
+        if rng.random() < 0.3 and nodes[0] in chosen:
+            visitor.run(nodes[0])   # run() counts as count() does
+            _old_run(rows, nodes[0], now.now())
+    assert visitor.counts == [rows[id(n)] for n in nodes]
+
+
+class _Odometer:
+    ROLE = "odometer"
+    pose = "the pose"
+
+
+def test_robot_pose_is_the_odometers_and_a_robot_without_one_says_so():
+    robot = Robot(object(), {"odometer": _Odometer()}, SimClock())
+    assert robot.pose == "the pose"
+    bare = Robot(object(), {}, SimClock())
+    with pytest.raises(MissingModule, match="no 'odometer' module"):
+        bare.pose
