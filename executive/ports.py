@@ -108,7 +108,7 @@ class Parameter:
                     raise PortError(f"'{self.name}' must be an integer, got {_show(value)}")
             if abs(value) >= 2 ** 63:
                 raise PortError(f"'{self.name}' is too large an integer (at most 19 digits)")
-            out = value
+            out = int(value)   # a plain int, not the YAML library's ScalarInt (cheaper to send to a sweep)
         elif t == "float":
             if isinstance(value, bool) or not isinstance(value, (int, float)):
                 raise PortError(f"'{self.name}' must be a number, got {_show(value)}")

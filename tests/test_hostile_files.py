@@ -231,3 +231,13 @@ def test_the_parse_cache_hands_out_copies_with_their_places(tmp_path):
     bb = load_file(path)["blackboard"]
     places = [where_value(bb, "pts", path), where_item(bb["pts"], 1, path), where_key(bb["n"], "a", path)]
     assert [(w.line, w.col) for w in places] == [(2, 8), (2, 17), (3, 7)]
+
+
+def test_an_integer_read_from_a_file_is_a_plain_int(tmp_path):
+    """The YAML library's ScalarInt carries its formatting: a field's start corner went into every
+    sweep record as one (unpickled at ~50 us a trial in the main process)."""
+    from executive.yamlsrc import load_file
+
+    doc = load_file(write(tmp_path, "f.yaml", "start_corner: 0\n"))
+    assert type(doc["start_corner"]) is not int   # what the parser gives for a 0
+    assert type(Port("start_corner", "int").coerce(doc["start_corner"])) is int
