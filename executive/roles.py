@@ -417,6 +417,11 @@ class ShotRun(ABC):
         """Launcher motor speeds (°/s by motor name), finished, and an error text
         ('' while all is well)."""
 
+    @property
+    def note(self) -> str:
+        """What the shot is doing out of the ordinary (e.g. retrying a jammed step); '' if nothing."""
+        return ""
+
 
 class BallLauncher(Module, ABC):
     """Loads and fires balls; counts what is left in its magazine.
@@ -494,6 +499,11 @@ class Salvo:
         self._shot = None
         self.fired += 1
         return speeds, self.launcher.magazine.take()
+
+    @property
+    def note(self) -> str:
+        """The shot under way's note (ShotRun.note); '' between shots."""
+        return self._shot.note if self._shot is not None else ""
 
     def abandon(self) -> None:
         """Give the shot under way up (the caller stops the launcher motors)."""

@@ -12,15 +12,19 @@ One shot (launcher_math.fire_sequence, then back to rest):
 Each step runs its motor at the step's speed (slowing over the last
 approach_deg) until the tachometer reaches the step's goal. Goals are
 angles from the rest position recorded at the first shot, so an overshoot
-in one step is not carried into the next.
+in one step is not carried into the next. A step not done within
+step_timeout_s has jammed: its motor backs off jam_backoff_deg and the step
+is tried again, at most jam_retries times in a shot (a `launcher_jam` event
+each time); a jam after that fails the shot, naming the motor and the step.
 """
 from __future__ import annotations
 
-from typing import Optional
+from typing import Callable, Optional
 
 from executive import BallLauncher, Magazine, Pose, Setting, ShotRun
 
-from .launcher_math import Step, aim_heading, fire_sequence, with_return_to_rest
+from .launcher_math import (JamRetry, Step, aim_heading, backoff_goal, fire_sequence, jam_text, jam_verdict,
+                            with_return_to_rest)
 
 REACHED_DEG = 1.0   # one tachometer count
 
@@ -52,12 +56,15 @@ class CrossbowMagazine(Magazine):
 class CrossbowShot(ShotRun):
     """Runs the steps of one shot: step(tacho, now) -> (speeds, done, error).
 
-    speeds is a {motor: °/s} dict to apply; error is "" or why the shot
-    failed (a step not done within step_timeout_s: a jammed mechanism).
+    speeds is a {motor: °/s} dict to apply; error is "" or why the shot failed. A step not
+    done within step_timeout_s has jammed: the motor backs off (jam.backoff_deg, for at most
+    jam.backoff_s) and the step is tried again, up to jam.retries times in the shot; `note`
+    says so while it happens, and on_jam(info) is called at each jam. A jam after the last
+    retry fails the shot.
     """
 
     def __init__(self, steps: list[Step], rest: dict, now: float, approach_deg: float, min_dps: float,
-                 step_timeout_s: float):
+                 step_timeout_s: float, jam: JamRetry = JamRetry(0), on_jam: Optional[Callable] = None):
         self.steps = steps
         self.goals = []
         position = dict(rest)
@@ -67,6 +74,10 @@ class CrossbowShot(ShotRun):
         self.index = 0
         self._others = [{m: 0.0 for m in ("m1", "m2") if m != s.motor} for s in steps]   # stopped while s runs
         self.approach_deg, self.min_dps, self.step_timeout_s = approach_deg, min_dps, step_timeout_s
+        self.jam, self.on_jam = jam, on_jam
+        self.jams = 0                            # in this shot
+        self.backoff: Optional[float] = None     # the angle the jammed motor backs off to
+        self._note = ""
         self.started = now
         self.start_angle: Optional[float] = None
 
@@ -74,28 +85,60 @@ class CrossbowShot(ShotRun):
     def done(self) -> bool:
         return self.index >= len(self.steps)
 
+    @property
+    def note(self) -> str:
+        """The jam being retried, while it is; else ''."""
+        return self._note
+
     def step(self, tacho: dict, now: float) -> tuple[dict, bool, str]:
         while not self.done:
             s, goal = self.steps[self.index], self.goals[self.index]
             angle = tacho.get(s.motor)
             if angle is None:
                 return {}, False, f"no tachometer reading for launcher motor {s.motor}"
+            if self.backoff is not None:
+                backing = self._back_off(s, angle, now)
+                if backing is not None:
+                    return backing, False, ""
             if self.start_angle is None:
                 self.start_angle = angle
             sign = 1.0 if s.target_deg_delta > 0 else -1.0
             to_go = (goal - angle) * sign
             if to_go <= REACHED_DEG:
                 self.index += 1
-                self.started, self.start_angle = now, None
+                self.started, self.start_angle, self._note = now, None, ""
                 continue
             if now - self.started > self.step_timeout_s:
-                turned = abs(angle - self.start_angle)
-                return ({s.motor: 0.0}, False,
-                        f"launcher motor {s.motor} turned {turned:.0f}° of {abs(s.target_deg_delta):.0f}° in "
-                        f"{self.step_timeout_s:g} s (step {self.index + 1} of {len(self.steps)}): jammed?")
+                return self._jammed(s, angle, now)
             speed = max(self.min_dps, min(s.speed_dps, s.speed_dps * to_go / self.approach_deg))
             return {s.motor: sign * speed, **self._others[self.index]}, False, ""
         return {"m1": 0.0, "m2": 0.0}, True, ""
+
+    def _jammed(self, s: Step, angle: float, now: float) -> tuple[dict, bool, str]:
+        """The step timed out: back off and retry it, or fail the shot."""
+        self.jams += 1
+        text = jam_text(s, self.index, len(self.steps), abs(angle - self.start_angle), self.step_timeout_s)
+        retry, said = jam_verdict(text, self.jams, self.jam)
+        if self.on_jam is not None:
+            self.on_jam({"motor": s.motor, "step": self.index + 1, "of": len(self.steps),
+                         "turned_deg": round(abs(angle - self.start_angle), 1),
+                         "retry": min(self.jams, self.jam.retries), "retries": self.jam.retries,
+                         "gave_up": not retry, "message": said})
+        stop = {"m1": 0.0, "m2": 0.0}
+        if not retry:
+            return stop, False, said
+        self._note, self.started = said, now
+        self.backoff = backoff_goal(angle, s, self.jam.backoff_deg)
+        return stop, False, ""
+
+    def _back_off(self, s: Step, angle: float, now: float) -> Optional[dict]:
+        """The jammed motor's speeds while it backs off; None once it is back (or out of time):
+        then the step starts again, with its whole time."""
+        sign = -1.0 if s.target_deg_delta > 0 else 1.0       # against the step
+        if (self.backoff - angle) * sign <= REACHED_DEG or now - self.started > self.jam.backoff_s:
+            self.backoff, self.started, self.start_angle = None, now, None
+            return None
+        return {s.motor: sign * self.min_dps, **self._others[self.index]}
 
 
 class Crossbow(BallLauncher):
@@ -118,7 +161,14 @@ class Crossbow(BallLauncher):
         Setting("return_dps", "float", 400.0, "deg/s", "speed back to the rest angles", min=1.0, max=1560.0),
         Setting("approach_deg", "float", 30.0, "deg", "slow down over the last part of each step", min=0.1),
         Setting("min_dps", "float", 100.0, "deg/s", "floor of the slowed-down speed", min=1.0),
-        Setting("step_timeout_s", "float", 3.0, "s", "a step not done by then fails the shot", min=0.1),
+        Setting("step_timeout_s", "float", 3.0, "s", "a step not done by then has jammed: it is backed off and "
+                "retried (jam_retries), then fails the shot", min=0.1),
+        Setting("jam_retries", "int", 2, "", "how many times one shot backs a jammed motor off and tries the "
+                "step again before the shot fails (0: fail at the first jam)", min=0, max=10),
+        Setting("jam_backoff_deg", "float", 15.0, "deg", "how far a jammed motor turns back from where it "
+                "stuck before the step is tried again", min=0.0, max=90.0),
+        Setting("jam_backoff_s", "float", 0.5, "s", "the longest a back-off takes (a motor that cannot turn "
+                "back either is tried again then)", min=0.0, max=10.0),
         Setting("range_cm", "float", 150.0, "cm", "how far a ball flies (for the aim check)", min=0.0),
     )
 
@@ -126,6 +176,12 @@ class Crossbow(BallLauncher):
         super().__init__(**settings)
         self._magazine = CrossbowMagazine(self.settings["balls"])
         self.rest: Optional[dict] = None
+        self.on_jam: Optional[Callable] = self._jam_event
+
+    def _jam_event(self, info: dict) -> None:
+        """A shot's step jammed: a `launcher_jam` event in the trace (retried or given up)."""
+        if self.robot is not None:
+            self.robot.event("launcher_jam", **info)
 
     def reset(self) -> None:
         self._magazine = CrossbowMagazine(self.settings["balls"])
@@ -155,7 +211,8 @@ class Crossbow(BallLauncher):
             self.rest = {m: tacho.get(m, 0) for m in ("m1", "m2")}
         st = self.settings
         return CrossbowShot(self.sequence(), self.rest, now, st["approach_deg"], st["min_dps"],
-                            st["step_timeout_s"])
+                            st["step_timeout_s"],
+                            JamRetry(st["jam_retries"], st["jam_backoff_deg"], st["jam_backoff_s"]), self.on_jam)
 
     def aim_heading(self, pose: Pose, target_cm: tuple[float, float]) -> float:
         return aim_heading(pose.x_cm, pose.y_cm, *target_cm)

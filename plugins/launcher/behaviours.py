@@ -113,7 +113,7 @@ class Fire(Behaviour):
         speeds, left = salvo.step(self.robot.frame.tacho_deg, self.clock.now())
         self.robot.set_speeds(**speeds)
         if salvo.error:
-            self.feedback_message = salvo.error
+            self.feedback_message = f"ball {salvo.fired + 1} of {salvo.count}: {salvo.error}"
             return FAILURE
         if left is not None:
             if self.param("use_blackboard"):
@@ -124,7 +124,8 @@ class Fire(Behaviour):
             if salvo.done:
                 self.feedback_message = f"fired {salvo.fired}"
                 return SUCCESS
-        self.feedback_message = f"ball {salvo.fired + 1} of {salvo.count}"
+        note = salvo.note
+        self.feedback_message = f"ball {salvo.fired + 1} of {salvo.count}" + (f": {note}" if note else "")
         return RUNNING
 
     def terminate(self, new_status: Status) -> None:

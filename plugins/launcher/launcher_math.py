@@ -51,6 +51,37 @@ def fire_sequence(cock_deg: float, load_deg: float, fire_deg: float,
     ]
 
 
+class JamRetry(NamedTuple):
+    """What a shot does when a step jams (its motor is not at the step's goal within the step's
+    time): back the motor off backoff_deg (for at most backoff_s) and try the step again, at
+    most `retries` times in one shot; a jam after that fails the shot."""
+    retries: int = 2
+    backoff_deg: float = 15.0
+    backoff_s: float = 0.5
+
+
+def backoff_goal(angle: float, step: Step, backoff_deg: float) -> float:
+    """The angle a motor that jammed at `angle` during `step` backs off to: backoff_deg against
+    the step's direction."""
+    return angle - math.copysign(backoff_deg, step.target_deg_delta)
+
+
+def jam_text(step: Step, index: int, count: int, turned_deg: float, timeout_s: float) -> str:
+    """What jammed: the motor, how far it turned of the step's rotation, the step (index from 0)."""
+    return (f"launcher motor {step.motor} jammed (turned {turned_deg:.0f}° of {abs(step.target_deg_delta):.0f}° "
+            f"in {timeout_s:g} s, step {index + 1} of {count})")
+
+
+def jam_verdict(text: str, jams: int, policy: JamRetry) -> tuple[bool, str]:
+    """The jams-th jam of a shot (counted from 1): (retry?, the note or the error)."""
+    if jams <= policy.retries:
+        return True, f"{text}: backing off {policy.backoff_deg:g}°, retry {jams} of {policy.retries}"
+    if policy.retries == 0:
+        return False, text
+    tries = f"{policy.retries} retr{'y' if policy.retries == 1 else 'ies'}"
+    return False, f"{text}: still jammed after {tries}, each after backing off {policy.backoff_deg:g}°"
+
+
 def with_return_to_rest(steps: list[Step], return_dps: float) -> list[Step]:
     """The steps followed by the moves that bring each motor back to where it started."""
     out = list(steps)

@@ -14,11 +14,12 @@ class Motors:
     """Two model motors: the speed follows the command within an acceleration limit, the
     tachometer counts whole degrees (independent of the code under test)."""
 
-    def __init__(self, accel_dps2=20000.0, stuck=()):
+    def __init__(self, accel_dps2=20000.0, stuck=(), stuck_until_s=float("inf")):
         self.angle = {"m1": 0.0, "m2": 0.0}
         self.speed = {"m1": 0.0, "m2": 0.0}
-        self.accel, self.stuck = accel_dps2, stuck
+        self.accel, self.stuck, self.stuck_until_s = accel_dps2, stuck, stuck_until_s
         self.trace = []
+        self.t = 0.0
 
     def tacho(self):
         return {m: int(a // 1) for m, a in self.angle.items()}
@@ -29,8 +30,9 @@ class Motors:
             for m, cmd in speeds.items():
                 v = self.speed[m]
                 dv = max(-self.accel * h, min(self.accel * h, cmd - v))
-                self.speed[m] = 0.0 if m in self.stuck else v + dv
+                self.speed[m] = 0.0 if m in self.stuck and self.t < self.stuck_until_s else v + dv
                 self.angle[m] += self.speed[m] * h
+            self.t += h
             self.trace.append(dict(self.angle))
 
 
@@ -90,12 +92,54 @@ def test_overshoot_is_not_carried_from_shot_to_shot():
 
 
 def test_a_stuck_motor_fails_the_shot_with_the_reason():
-    bow, motors = Crossbow(step_timeout_s=1.0), Motors(stuck=("m1",))
+    bow, motors = Crossbow(step_timeout_s=1.0, jam_retries=0), Motors(stuck=("m1",))
     done, error, now = run_shot(bow, motors)
     assert not done
-    assert "launcher motor m1 turned 0° of 135°" in error and "step 3 of 5" in error
+    assert error == "launcher motor m1 jammed (turned 0° of 135° in 1 s, step 3 of 5)"
     # m2 cocked and unwound (about 1.3 s), then m1 had 1 s
     assert now == pytest.approx(2.3, abs=0.3)
+
+
+def test_a_jam_that_clears_is_backed_off_and_retried_and_the_shot_completes():
+    # m2 cannot turn for the first 3.2 s: the cock step times out at 3 s, m2 backs off, tries again
+    bow, motors = Crossbow(), Motors(stuck=("m2",), stuck_until_s=3.2)
+    jams = []
+    bow.on_jam = jams.append
+    shot = bow.shot(motors.tacho(), 0.0)
+    now, notes = 0.0, set()
+    while not shot.done:
+        speeds, done, error = shot.step(motors.tacho(), now)
+        assert not error and now < 20.0
+        notes.add(shot.note)
+        motors.apply(speeds)
+        now += DT
+    assert [(j["motor"], j["step"], j["retry"], j["retries"], j["gave_up"]) for j in jams] == [("m2", 1, 1, 2, False)]
+    assert "launcher motor m2 jammed (turned 0° of 380° in 3 s, step 1 of 5): backing off 15°, retry 1 of 2" in notes
+    assert shot.note == ""                        # cleared once the step was done
+    # m2 turned back about 15° (the back-off) before it cocked, then the shot went on to the end
+    first = next(k for k, a in enumerate(motors.trace) if a["m2"] >= 360.0)
+    assert -18.0 < min(a["m2"] for a in motors.trace[:first]) < -10.0
+    assert abs(motors.angle["m1"]) < 5.0 and abs(motors.angle["m2"]) < 5.0
+
+
+def test_a_jam_that_never_clears_fails_after_the_retries_with_the_reason():
+    bow, motors = Crossbow(step_timeout_s=1.0, jam_retries=2, jam_backoff_s=0.5), Motors(stuck=("m1",))
+    jams = []
+    bow.on_jam = jams.append
+    done, error, now = run_shot(bow, motors)
+    assert not done
+    assert error == ("launcher motor m1 jammed (turned 0° of 135° in 1 s, step 3 of 5): still jammed after "
+                     "2 retries, each after backing off 15°"), error
+    assert [(j["retry"], j["gave_up"]) for j in jams] == [(1, False), (2, False), (2, True)]
+    # m2's 1.3 s, then three tries of 1 s with two back-offs of 0.5 s between them
+    assert now == pytest.approx(1.3 + 3 * 1.0 + 2 * 0.5, abs=0.3)
+
+
+def test_the_jam_settings_are_declared_with_units_and_bounds():
+    by_name = {s.name: s for s in Crossbow.SETTINGS}
+    assert by_name["jam_retries"].default == 2 and by_name["jam_retries"].min == 0
+    assert by_name["jam_backoff_deg"].unit == "deg" and by_name["jam_backoff_s"].unit == "s"
+    assert all(by_name[n].description for n in ("jam_retries", "jam_backoff_deg", "jam_backoff_s"))
 
 
 def test_magazine_counts_down_and_raises_when_empty():
@@ -250,3 +294,53 @@ def test_no_crossing_within_range_is_refused_with_the_reason(run_behaviour, rang
     assert r.status == "FAILURE"
     assert ("no free gridline crossing of the 4 x 4 tile field is within 10 cm of the launcher's range "
             "(150 cm) of the target [2.00, 2.00] tiles") in r.reason, r.reason
+
+
+# --- a jammed launcher in the simulator (--faults) -----------------------------------------------
+
+def _fire_with_a_jam(tmp_path, robot_config, registry, field, duration_s):
+    """fire one ball at the range target while the launcher jams from 0.5 s into the node for
+    duration_s: the run's result, its trace events, the node's feedback messages and the robot."""
+    import json
+
+    from executive.faults import load_faults
+    from executive.mission import load_mission
+    from executive.runtime import Runner
+
+    mission, faults = tmp_path / "jam.yaml", tmp_path / "jam_faults.yaml"
+    mission.write_text("root:\n  fire: {name: fire, count: 1}\n")
+    faults.write_text("faults:\n  - {kind: launcher_jam, start: {node: fire, after_s: 0.5}, "
+                      f"duration_s: {duration_s}}}\n")
+    trace = tmp_path / "jam.trace.jsonl"
+    runner = Runner(load_mission(str(mission), registry), robot_config, trace_path=str(trace),
+                    overrides={"driver": {"seed": 1, "field": field}}, seed=1,
+                    faults=load_faults(str(faults)), max_time_s=60.0)
+    result = runner.run()
+    lines = [json.loads(line) for line in trace.read_text().splitlines() if line.strip()]
+    feedback = [t["feedback"]["fire"] for t in lines if "fire" in t.get("feedback", {})]
+    return result, [e for e in lines if e.get("type") == "event"], feedback, runner.robot
+
+
+def test_fire_retries_a_shot_through_a_jam_that_clears_and_hits(tmp_path, robot_config, istallion_registry,
+                                                                   range_field, clean_blackboard):
+    # jammed 0.5-3.5 s: the cock step times out at 3 s, backs off, and the retry at 3.5 s goes through
+    result, events, feedback, _ = _fire_with_a_jam(tmp_path, robot_config, istallion_registry, range_field, 3.0)
+    assert result.status == "SUCCESS", result.reason
+    assert result.stats["shots"] == 1 and result.stats["hits"] == 1
+    jams = [e for e in events if e.get("kind") == "launcher_jam"]
+    assert [(j["motor"], j["step"], j["retry"], j["gave_up"]) for j in jams] == [("m2", 1, 1, False)]
+    assert ("ball 1 of 1: launcher motor m2 jammed (turned 312° of 380° in 3 s, step 1 of 5): backing off 15°, "
+            "retry 1 of 2") in feedback        # what the tree shows while it retries
+
+
+def test_fire_fails_on_a_jam_that_never_clears_naming_the_shot_and_stops_the_motors(
+        tmp_path, robot_config, istallion_registry, range_field, clean_blackboard):
+    result, events, _, robot = _fire_with_a_jam(tmp_path, robot_config, istallion_registry, range_field, 100.0)
+    assert result.status == "FAILURE"
+    # the last try's turn: none (m2 had turned 312° of the first before the jam struck)
+    assert ("'fire' failed: ball 1 of 1: launcher motor m2 jammed (turned 0° of 380° in 3 s, step 1 of 5): "
+            "still jammed after 2 retries, each after backing off 15°") in result.reason, result.reason
+    assert result.stats["shots"] == 0
+    jams = [e for e in events if e.get("kind") == "launcher_jam"]
+    assert [(j["retry"], j["gave_up"]) for j in jams] == [(1, False), (2, False), (2, True)]
+    assert robot.commands["m1"] == 0.0 and robot.commands["m2"] == 0.0

@@ -3,7 +3,8 @@ import math
 import pytest
 
 from executive import advance
-from plugins.launcher.launcher_math import Step, aim_heading, fire_sequence, with_return_to_rest
+from plugins.launcher.launcher_math import (JamRetry, Step, aim_heading, backoff_goal, fire_sequence, jam_text,
+                                           jam_verdict, with_return_to_rest)
 
 
 def test_fire_sequence_order_motors_and_signs():
@@ -75,3 +76,22 @@ def test_launch_crossings_best_first():
     # beyond the range: refused
     from plugins.launcher.launcher_math import beyond_range
     assert beyond_range(156.0, 150.0, 5.0) and not beyond_range(155.0, 150.0, 5.0)
+
+
+def test_a_jammed_motor_backs_off_against_the_step():
+    assert backoff_goal(312.0, Step("m2", 380.0, 600.0), 15.0) == 297.0     # winding: back counter-wise
+    assert backoff_goal(-50.0, Step("m1", -135.0, 400.0), 15.0) == -35.0    # loading: back clockwise
+    assert backoff_goal(10.0, Step("m1", 230.0, 800.0), 0.0) == 10.0        # no back-off: stays
+
+
+def test_a_shot_retries_a_jam_up_to_its_bound_then_fails_with_the_reason():
+    text = jam_text(Step("m1", -135.0, 400.0), 2, 5, 12.4, 3.0)
+    assert text == "launcher motor m1 jammed (turned 12° of 135° in 3 s, step 3 of 5)"
+    policy = JamRetry(retries=2, backoff_deg=15.0)
+    assert jam_verdict(text, 1, policy) == (True, text + ": backing off 15°, retry 1 of 2")
+    assert jam_verdict(text, 2, policy) == (True, text + ": backing off 15°, retry 2 of 2")
+    assert jam_verdict(text, 3, policy) == (False, text + ": still jammed after 2 retries, each after backing "
+                                                          "off 15°")
+    assert jam_verdict(text, 2, JamRetry(1, 5.0)) == (False, text + ": still jammed after 1 retry, each after "
+                                                                     "backing off 5°")
+    assert jam_verdict(text, 1, JamRetry(0)) == (False, text)   # no retries: the first jam fails
