@@ -4,15 +4,21 @@ Each localization behaviour steps a routine of the localizer modules (a
 generator, see executive.roles) once per tick. A routine that cannot finish
 raises LocalizationError; the behaviour then fails with that reason as its
 feedback message and a `localization_failed` event, and stops the wheels.
-The wheels also stop when the behaviour is preempted. The odometry
-corrector (if the robot has one) is paused while a routine turns the robot.
+A step (the ultrasonic heading, the ultrasonic position, the light fix)
+that fails for a reason a second try can fix is first tried again, up to
+the `retries` parameter, each time with a `localization_retry` event and a
+feedback message (retry.py decides). The wheels also stop when the behaviour
+is preempted. The odometry corrector (if the robot has one) is paused while
+a routine turns the robot.
 """
 from __future__ import annotations
 
-from typing import Optional
+from typing import Callable, Optional
 
 from executive import (TILE_CM, Behaviour, LocalizationError, OdometryCorrector, Pose, Port, Routine, Status,
                        corner_transform, wrap360)
+
+from .retry import PermanentLocalizationError, final_reason, retry_note, should_retry
 
 EDGE = Port("edge", "str", "falling", "", "falling: the sweeps start facing open field and stop when the "
             "wall appears; rising: they start facing the wall and stop when it disappears",
@@ -20,6 +26,9 @@ EDGE = Port("edge", "str", "falling", "", "falling: the sweeps start facing open
 CORNER = Port("corner", "int", 0, "", "the start corner: 0 lower-left, 1 lower-right, 2 upper-right, "
               "3 upper-left", min=0, max=3)
 FIELD_SIZE = Port("field_size", "point", (12, 12), "tiles", "field size in tiles [nx, ny]")
+RETRIES = Port("retries", "int", 2, "", "how many times a step that failed for a reason a second try can "
+               "fix (no wall edge in the sweep, a gridline missed, a turn not finished in time) is tried "
+               "again; a bad parameter or a sensor that gives nothing fails at once", min=0, max=10)
 
 
 def to_field(local: Pose, corner: int, field_size) -> Pose:
@@ -51,6 +60,7 @@ class _RoutineBehaviour(Behaviour):
 
     def initialise(self) -> None:
         self.feedback_message = ""
+        self._failed_tries: list[str] = []   # "step: reason" of each try that was tried again
         self._gen = self.routine()
         self._limit = self.time_limit_s()
         self._deadline = self.clock.now() + self._limit
@@ -60,7 +70,8 @@ class _RoutineBehaviour(Behaviour):
 
     def update(self) -> Status:
         if self.clock.now() > self._deadline:
-            return self._fail(f"did not finish within {self._limit:g} s (executive clock)")
+            earlier = f"; earlier tries: {'; '.join(self._failed_tries)}" if self._failed_tries else ""
+            return self._fail(f"did not finish within {self._limit:g} s (executive clock){earlier}")
         try:
             next(self._gen)
         except StopIteration:
@@ -71,6 +82,24 @@ class _RoutineBehaviour(Behaviour):
             self._gen = None
             return self._fail(str(exc))
         return Status.RUNNING
+
+    def attempt(self, step: str, make: Callable[[], Routine]) -> Routine:
+        """Run the routine make() gives; on a failure a second try can fix, stop the
+        wheels and run a fresh one, up to the `retries` parameter. Returns its result."""
+        retries = self.param("retries")
+        reasons: list[str] = []
+        while True:
+            try:
+                return (yield from make())
+            except LocalizationError as exc:
+                reasons.append(str(exc))
+                if not should_retry(exc, len(reasons), retries):   # and no enclosing step retries it
+                    raise PermanentLocalizationError(final_reason(step, reasons)) from None
+            self.robot.drive(0.0, 0.0)
+            self._failed_tries.append(f"{step}: {reasons[-1]}")
+            self.feedback_message = retry_note(step, len(reasons), retries, reasons[-1])
+            self.robot.event("localization_retry", node=self.name, step=step, attempt=len(reasons),
+                             tries=retries + 1, reason=reasons[-1])
 
     def _fail(self, reason: str) -> Status:
         self.robot.drive(0.0, 0.0)
@@ -96,7 +125,7 @@ class LocalizeUltrasonic(_RoutineBehaviour):
                    "walls; sets the field pose for the corner")
     PORTS = (EDGE,
              Port("position", "bool", True, "", "also measure the distances to the two walls"),
-             CORNER, FIELD_SIZE)
+             CORNER, FIELD_SIZE, RETRIES)
     REQUIRES = ("odometer", "ultrasonic_filter", "ultrasonic_localizer")
 
     def time_limit_s(self) -> float:
@@ -107,9 +136,10 @@ class LocalizeUltrasonic(_RoutineBehaviour):
         corner, size = self.param("corner"), self.param("field_size")
         if self.param("position"):
             self.robot.set_pose(corner_start_guess(corner, size))
-        yield from us.heading_routine(self.robot, self.param("edge"), corner)
+        yield from self.attempt("ultrasonic heading",
+                                lambda: us.heading_routine(self.robot, self.param("edge"), corner))
         if self.param("position"):
-            yield from us.position_routine(self.robot, corner, size)
+            yield from self.attempt("ultrasonic position", lambda: us.position_routine(self.robot, corner, size))
             self.robot.record_localization(self.robot.pose, corner)
 
 
@@ -129,7 +159,7 @@ class LocalizeLight(_RoutineBehaviour):
              Port("move", "bool", True, "", "drive to the crossing first (false: turn where the robot is)"),
              Port("corner", "int", -1, "", "corner recorded with the localization (-1: the one an earlier "
                   "localization recorded, if any)", min=-1, max=3),
-             FIELD_SIZE)
+             FIELD_SIZE, RETRIES)
     REQUIRES = ("odometer", "colour_filter", "light_localizer")
 
     def time_limit_s(self) -> float:
@@ -143,7 +173,8 @@ class LocalizeLight(_RoutineBehaviour):
             target = nearest_crossing(p.x_cm, p.y_cm, self.param("field_size"))
         else:
             target = (crossing[0] * TILE_CM, crossing[1] * TILE_CM)
-        pose = yield from light.localize_routine(self.robot, target, self.param("move"))
+        pose = yield from self.attempt("light fix",
+                                       lambda: light.localize_routine(self.robot, target, self.param("move")))
         corner = self.param("corner")
         if corner < 0:   # a re-localization keeps the start corner an earlier one recorded
             corner = (self.robot.localization or {}).get("corner", -1)
@@ -154,7 +185,7 @@ class Localize(_RoutineBehaviour):
     TYPE = "localize"
     DESCRIPTION = ("the corner routine: ultrasonic heading and rough position, drive to the crossing "
                    "(1, 1) of the corner, light fix; sets the field pose for the start corner")
-    PORTS = (EDGE, CORNER, FIELD_SIZE)
+    PORTS = (EDGE, CORNER, FIELD_SIZE, RETRIES)
     REQUIRES = ("odometer", "ultrasonic_filter", "colour_filter", "ultrasonic_localizer", "light_localizer")
 
     def time_limit_s(self) -> float:
@@ -166,12 +197,24 @@ class Localize(_RoutineBehaviour):
         light = self.robot.module("light_localizer")
         corner, size = self.param("corner"), self.param("field_size")
         self.robot.set_pose(corner_start_guess(corner, size))
-        yield from us.heading_routine(self.robot, self.param("edge"), corner)
-        yield from us.position_routine(self.robot, corner, size)
+        yield from self._ultrasonic(us, corner, size)
         # the corner's first crossing: corner-local (T, T)
         crossing = to_field(Pose(TILE_CM, TILE_CM, 0.0), corner, size)
-        pose = yield from light.localize_routine(self.robot, (crossing.x_cm, crossing.y_cm), move=True)
+        tries = [0]
+
+        def light_fix() -> Routine:
+            if tries[0]:   # a light fix failed: the estimate may be off, measure it again from the walls
+                yield from self._ultrasonic(us, corner, size)
+            tries[0] += 1
+            return (yield from light.localize_routine(self.robot, (crossing.x_cm, crossing.y_cm), move=True))
+
+        pose = yield from self.attempt("light fix", light_fix)
         self.robot.record_localization(pose, corner)
+
+    def _ultrasonic(self, us, corner: int, size) -> Routine:
+        yield from self.attempt("ultrasonic heading",
+                                lambda: us.heading_routine(self.robot, self.param("edge"), corner))
+        yield from self.attempt("ultrasonic position", lambda: us.position_routine(self.robot, corner, size))
 
 
 class SetPose(Behaviour):

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from executive import LocalizationError, Pose, Routine, Setting, UltrasonicLocalizer, corner_transform, wrap360
 
 from .moves import Mover
+from .retry import PermanentLocalizationError
 from .tracking import EdgeFinder, HeadingTrack, WallState
 from .ultrasonic_math import heading_correction, local_heading_to_field, position_from_walls, swept_arc_midpoint
 
@@ -121,7 +122,7 @@ class WallEdgeLocalizer(UltrasonicLocalizer):
         deadline = robot.clock.now() + 2.0
         while f.distance_cm is None:
             if robot.clock.now() > deadline:
-                raise LocalizationError("the ultrasonic filter gave no distance within 2 s "
+                raise PermanentLocalizationError("the ultrasonic filter gave no distance within 2 s "
                                         "(is the sensor connected?)")
             yield
 
@@ -179,7 +180,7 @@ class WallEdgeLocalizer(UltrasonicLocalizer):
     def heading_routine(self, robot, edge: str = "falling", corner: int = 0) -> Routine:
         """Find the heading; sets the odometer's field heading for the corner, returns a HeadingFix."""
         if edge not in ("falling", "rising"):
-            raise LocalizationError(f"edge must be 'falling' or 'rising', got {edge!r}")
+            raise PermanentLocalizationError(f"edge must be 'falling' or 'rising', got {edge!r}")
         yield from self._wait_for_filter(robot)
         alpha, beta, arc = yield from self._measure_edges(robot, edge)
         try:
@@ -206,14 +207,14 @@ class WallEdgeLocalizer(UltrasonicLocalizer):
         deadline = robot.clock.now() + 2.0
         while f.count < flush_until:
             if robot.clock.now() > deadline:
-                raise LocalizationError("the ultrasonic filter stopped giving distances")
+                raise PermanentLocalizationError("the ultrasonic filter stopped giving distances")
             yield
         self._start_recording()
         try:
             deadline = robot.clock.now() + 2.0 + 0.1 * need
             while len(self.distances) < need:
                 if robot.clock.now() > deadline:
-                    raise LocalizationError("the ultrasonic filter stopped giving distances")
+                    raise PermanentLocalizationError("the ultrasonic filter stopped giving distances")
                 yield
         finally:
             self.recording = False

@@ -110,7 +110,7 @@ def test_set_pose_in_tiles_and_degrees(run_behaviour):
 def test_a_single_wall_is_not_taken_for_a_corner(run_behaviour, tmp_path):
     # beside the middle of the south wall: one wall, so the open arc is far wider than a corner's
     field = field_file(tmp_path, "wall.yaml", 12, (6.0, 0.6, 90))
-    result = run_behaviour("localize_ultrasonic", field=field, max_ticks=3000)
+    result = run_behaviour("localize_ultrasonic: {retries: 0}", field=field, max_ticks=3000)
     assert result.status == "FAILURE"
     event = failure_event(result)
     assert "open arc between the walls measured" in event["reason"] and "3 tries" in event["reason"]
