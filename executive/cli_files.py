@@ -14,11 +14,11 @@ import sys
 from dataclasses import dataclass
 
 from .config import TOP_KEYS as ROBOT_KEYS, RobotConfig, load_robot_config
-from .errors import EXIT_BAD_INPUT, EXIT_OK, IStallionError, OutputError, SourceError, SourceErrors
+from .errors import EXIT_BAD_INPUT, EXIT_OK, IStallionError, OutputError, SourceError, SourceErrors, sorted_errors
 from .faults import check_nodes, load_faults
 from .includes import REPO, SHIPPED, resolve_include, shipped
 from .instructions import ITEMS_KEY, TOP_KEYS as INSTRUCTION_KEYS, Instructions, load_instructions
-from .mission import TOP_KEYS as MISSION_KEYS, Mission, load_mission, sorted_errors
+from .mission import TOP_KEYS as MISSION_KEYS, Mission, load_mission
 from .ports import PortError, Ref
 from .roles import SimulatedDriver
 from .substitute import apply_rules, load_rules, mission_node_names

@@ -26,6 +26,16 @@ class SourceError(IStallionError):
         self.path, self.line, self.col, self.message = path, line, col, message
 
 
+def sorted_errors(errors: list) -> list:
+    """By file, line and column, each message once."""
+    seen, out = set(), []
+    for e in sorted(errors, key=lambda e: (e.path, e.line, e.col)):
+        if str(e) not in seen:
+            seen.add(str(e))
+            out.append(e)
+    return out
+
+
 class SourceErrors(IStallionError):
     """All the problems found in one or more files, reported at once."""
 

@@ -16,7 +16,7 @@ from __future__ import annotations
 import random
 from dataclasses import dataclass, field
 
-from .errors import SourceError, SourceErrors
+from .errors import SourceError, SourceErrors, sorted_errors
 from .frame import SensorFrame
 from .includes import not_a_mapping, unknown_top_keys
 from .ports import Setting, check_mapping, did_you_mean
@@ -109,7 +109,7 @@ def load_faults(path: str) -> list[FaultSpec]:
         if s.name in names[:k]:
             errors.append(where_item(items, k, path).error(f"two faults are named '{s.name}': give each a name"))
     if errors:
-        raise SourceErrors(sorted(errors, key=lambda e: (e.line, e.col)))
+        raise SourceErrors(sorted_errors(errors))
     return specs
 
 

@@ -14,7 +14,7 @@ from typing import Any
 
 import py_trees
 
-from .errors import SourceError, SourceErrors
+from .errors import SourceError, SourceErrors, sorted_errors
 from .includes import not_a_mapping, resolve_include, unknown_top_keys
 from .nodes import ALL as NODE_KINDS
 from .objectives import KINDS as OBJECTIVE_KINDS, Objective, wrap_time_limit
@@ -596,13 +596,3 @@ def _check_names(loader: _Loader, known: set) -> None:
             elif key not in known:
                 loader.errors.append(w.error(f"{type_}: '{{{f}}}' in '{param}' is blackboard key '{key}', "
                                              f"{_never_set(key, known)}"))
-
-
-def sorted_errors(errors):
-    """By file, line and column, each message once."""
-    seen, out = set(), []
-    for e in sorted(errors, key=lambda e: (e.path, e.line, e.col)):
-        if str(e) not in seen:
-            seen.add(str(e))
-            out.append(e)
-    return out

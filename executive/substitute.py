@@ -22,7 +22,7 @@ from dataclasses import dataclass, replace
 from py_trees.common import Status
 
 from .behaviour import Behaviour
-from .errors import SourceError, SourceErrors
+from .errors import SourceError, SourceErrors, sorted_errors
 from .geometry import Pose
 from .includes import not_a_mapping, unknown_top_keys
 from .ports import Port, check_mapping, did_you_mean
@@ -137,7 +137,7 @@ def load_rules(path: str, registry=None) -> list[Rule]:
             if rule.node is not None:
                 parse_node(rule.node, rule.node_where, registry, None, errors)
     if errors:
-        raise SourceErrors(sorted(errors, key=lambda e: (e.line, e.col)))
+        raise SourceErrors(sorted_errors(errors))
     return rules
 
 
@@ -220,7 +220,7 @@ def apply_rules(mission, rules: list[Rule], registry, source: str):
         if k + 1 not in used:
             errors.append(rule.where.error(_unused(k, rule, rules, mission)))
     if errors:
-        raise SourceErrors(sorted(errors, key=lambda e: (e.line, e.col)))
+        raise SourceErrors(sorted_errors(errors))
     return replace(mission, root=root, on_timeout=on_timeout,
                    substitutions=[{**d, "file": source} for d in done])
 
