@@ -531,16 +531,10 @@ def _tick_tree(tree, root, coverage: CoverageVisitor) -> None:
         v.initialise()
     if len(visitors) == 1 and visitors[0] is coverage:  # the usual case: its run() in one loop
         coverage.count(root.tick())
-    elif len(visitors) == 1:  # one call per node ticked
-        run = visitors[0].run
-        for node in root.tick():
-            run(node)
-    elif visitors:
+    else:   # (no visitor: what root.tick_once() does)
         for node in root.tick():
             for v in visitors:
                 v.run(node)
-    else:  # nothing watches the tick
-        root.tick_once()
     for v in visitors:
         v.finalise()
     for handler in tree.post_tick_handlers:
