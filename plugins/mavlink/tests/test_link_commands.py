@@ -101,7 +101,8 @@ def test_stop_ends_the_run_and_the_ground_station_hears_how(tmp_path):
 
 
 def test_nan_disarm_and_nan_terminate_are_denied_and_the_run_goes_on(tmp_path):
-    run = SimRun(tmp_path)
+    # paced: unpaced, the simulator (~200x real time) can finish the mission before the real stop
+    run = SimRun(tmp_path, realtime=True)
     gcs = run.gcs()
     nan = float("nan")
     try:
