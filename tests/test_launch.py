@@ -36,17 +36,26 @@ def test_a_signal_while_the_engine_loads_is_one_line(sig):
             assert len(err.strip().splitlines()) <= 1, (fraction, err)
 
 
-@pytest.mark.parametrize("exc, line", [(KeyboardInterrupt(), "istallion: interrupted"),
-                                       (KeyboardInterrupt("stopped by SIGTERM"), "istallion: stopped by SIGTERM")])
-def test_the_line_a_signal_during_loading_prints_says_what_stopped_it(monkeypatch, capsys, exc, line):
+@pytest.mark.parametrize("sig, line", [(signal.SIGINT, "istallion: interrupted"),
+                                       (signal.SIGTERM, "istallion: stopped by SIGTERM")])
+def test_a_signal_inside_the_import_is_held_until_it_ends(monkeypatch, capsys, sig, line):
     import types
 
     import istallion
 
     class Loading(types.ModuleType):
-        def __getattr__(self, name):   # the signal lands while `main` is being imported
-            raise exc
+        """The signal lands while `main` is being imported, inside code that would
+        wrap an exception (as a dataclass's __set_name__ does)."""
 
+        def __getattr__(self, name):
+            try:
+                signal.raise_signal(sig)
+            except BaseException as exc:
+                raise RuntimeError("wrapped") from exc
+            return lambda: pytest.fail("the command ran after the signal")
+
+    before = signal.getsignal(signal.SIGINT)
     monkeypatch.setitem(sys.modules, "executive.cli", Loading("executive.cli"))
     assert istallion.main() == 1
     assert capsys.readouterr().err == line + "\n"
+    assert signal.getsignal(signal.SIGINT) is before  # the run's own Ctrl-C handling finds it unchanged
