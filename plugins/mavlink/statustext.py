@@ -12,8 +12,12 @@ STATUSTEXT_LEN = 50              # STATUSTEXT.text is char[50], no terminator wh
 
 # robot events the link does not send (frequent ones; they are still in the trace)
 QUIET_EVENTS = ("odometry_correction", "launcher")
+# a retry (a jammed shot, a localization tried again) is a warning: the run goes on, but the
+# robot is in trouble a ground station's operator should see
 EVENT_SEVERITY = {"estop": "critical", "localization_failed": "error", "fire_failed": "error",
                   "link_lost": "warning", "link_rejected": "warning", "link_fire_disabled": "warning",
+                  "launcher_jam": "warning", "localization_retry": "warning", "time_limit": "warning",
+                  "warning": "warning",
                   "paused": "notice", "resumed": "notice", "link_start": "notice"}
 LOG_SEVERITY = {"debug": "debug", "warning": "warning", "error": "error"}
 

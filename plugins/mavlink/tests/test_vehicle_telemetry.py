@@ -4,7 +4,7 @@ import math
 import pytest
 
 from executive.geometry import advance
-from plugins.mavlink.statustext import statustext_chunks
+from plugins.mavlink.statustext import SEVERITIES, event_severity, statustext_chunks
 from plugins.mavlink.modes import mode_of_state
 from plugins.mavlink.vehicle import VehicleOptions
 
@@ -128,3 +128,12 @@ def test_no_link_before_any_ground_station():
         assert not r.vehicle.link_lost(r.t) and r.vehicle.link_age(r.t) is None
     finally:
         r.close()
+
+
+@pytest.mark.parametrize("kind", ["launcher_jam", "localization_retry", "time_limit", "warning"])
+def test_a_retry_or_a_warning_reaches_the_ground_station_as_a_warning(kind):
+    assert event_severity(kind, {}) == SEVERITIES["warning"]
+
+
+def test_routine_events_stay_info():
+    assert event_severity("localized", {}) == SEVERITIES["info"]
