@@ -21,12 +21,27 @@ def loading_time() -> float:
     return time.monotonic() - t0
 
 
+def wait_for_own_handlers(pid: int, timeout: float = 20.0) -> None:
+    """Until the process catches SIGTERM: `istallion.main` has installed its handlers. Before
+    that, Python itself is starting (its `site` module), where no code of ours can run."""
+    mask = 1 << (signal.SIGTERM - 1)
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        with open(f"/proc/{pid}/status") as fh:
+            caught = next(line for line in fh if line.startswith("SigCgt:"))
+        if int(caught.split()[1], 16) & mask:
+            return
+        time.sleep(0.002)
+    raise AssertionError("istallion never installed its signal handlers")
+
+
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["ctrl-c", "sigterm"])
 def test_a_signal_while_the_engine_loads_is_one_line(sig):
     whole = loading_time()
-    for fraction in (0.3, 0.5, 0.7):  # moments inside the import of executive and its libraries
+    for fraction in (0.0, 0.2, 0.4, 0.6):  # moments inside the import of executive and its libraries
         proc = subprocess.Popen([COMMAND, "validate", os.path.join(ROOT, "missions", "square.yaml")],
                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT)
+        wait_for_own_handlers(proc.pid)
         time.sleep(whole * fraction)
         proc.send_signal(sig)
         out, err = proc.communicate(timeout=60)
