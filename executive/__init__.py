@@ -5,7 +5,7 @@ from .behaviour import Behaviour
 from .clock import Clock, SimClock, WallClock
 from .config import RobotConfig, load_robot_config
 from .entries import BlackboardEntry
-from .errors import DriverError, IStallionError, SourceError, SourceErrors
+from .errors import DriverError, IStallionError, SourceError, SourceErrors, sorted_errors
 from .frame import MOTORS, SensorFrame
 from .geometry import TILE_CM, Pose, advance, bearing_deg, corner_transform, tiles_to_cm, wrap180, wrap360
 from .includes import resolve_include, unknown_top_keys
@@ -24,7 +24,8 @@ from .yamlsrc import Where, file_identity, load_file, plain, where_item, where_k
 
 __all__ = [
     "Status", "Behaviour", "BlackboardEntry", "Clock", "SimClock", "WallClock", "RobotConfig", "load_robot_config",
-    "DriverError", "IStallionError", "SourceError", "SourceErrors", "MOTORS", "SensorFrame", "TILE_CM",
+    "DriverError", "IStallionError", "SourceError", "SourceErrors", "sorted_errors", "MOTORS", "SensorFrame",
+    "TILE_CM",
     "Pose", "advance", "bearing_deg", "corner_transform", "tiles_to_cm", "wrap180", "wrap360",
     "resolve_include", "unknown_top_keys", "Instructions", "load_instructions", "Mission", "load_mission", "Module",
     "REQUIRED", "Output", "Parameter", "Port", "PortError", "Setting", "check_mapping", "did_you_mean",

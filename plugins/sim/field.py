@@ -43,8 +43,8 @@ import math
 from dataclasses import dataclass
 
 from executive import (TILE_CM, Pose, Setting, SourceError, SourceErrors, Where, check_mapping, corner_transform,
-                       did_you_mean, file_identity, load_file, plain, where_item, where_key, where_of, where_value,
-                       wrap360)
+                       did_you_mean, file_identity, load_file, plain, sorted_errors, where_item, where_key, where_of,
+                       where_value, wrap360)
 
 # The diagonal fractions a random start is drawn between (of one tile).
 START_DIAGONAL_LO = 0.3
@@ -203,9 +203,6 @@ class _Checker:
     def err(self, where: Where, message: str) -> None:
         self.errors.append(where.error(message))
 
-    def sorted_errors(self) -> list[SourceError]:
-        return sorted(self.errors, key=lambda e: (e.line, e.col))
-
     def mapping(self, node, settings, what: str, where: Where):
         checked = check_mapping(node, settings, self.path, what, where=where)
         self.errors.extend(checked.errors)
@@ -280,7 +277,7 @@ def _parse(doc, path: str) -> tuple[Field | None, list[SourceError]]:
     ck = _Checker(path)
     top = ck.mapping(doc, TOP_SETTINGS, "field file", where_of(doc, path))
     if "field" not in top:          # not a mapping, or no usable 'field:' (reported)
-        return None, ck.sorted_errors()
+        return None, sorted_errors(ck.errors)
     fnode = doc["field"]
     f = ck.mapping(fnode, FIELD_SETTINGS, "field", where_value(doc, "field", path))
     tile, width = _grid(ck, fnode, f)
@@ -293,7 +290,7 @@ def _parse(doc, path: str) -> tuple[Field | None, list[SourceError]]:
         launch = None
 
     if ck.errors:
-        return None, ck.sorted_errors()
+        return None, sorted_errors(ck.errors)
     return Field(path=path, launch_point_tiles=launch, size_tiles=ck.size, tile_cm=tile, gridline_width_cm=width,
                  start_corner=corner, start_random=start_random,
                  start_pose_tiles=None if start_random else start_pose,

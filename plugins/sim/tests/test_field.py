@@ -218,3 +218,17 @@ def test_a_field_file_is_parsed_once_while_it_does_not_change(tmp_path):
     os.utime(path, ns=(1, 1))
     changed = load_field(str(path))
     assert changed is not first and changed.size_tiles == (9, 8)
+
+
+def test_field_errors_come_out_in_the_engines_order(tmp_path):
+    """The field loader sorts its problems with the engine's rule (executive.sorted_errors: file, line,
+    column, each message once), not a copy of it: here the targets are checked after the size, but
+    come first in the file."""
+    from executive import sorted_errors
+    path = write(tmp_path, "field:\n  targets:\n    - {center: [20, 1], radius_cm: -5}\n"
+                           "  size_tiles: [0, 12]\n  start_corner: 9\n")
+    errors = check_field_file(path)
+    assert len(errors) >= 3
+    assert errors == sorted_errors(errors)
+    assert places(errors) == sorted(places(errors))
+    assert places(errors)[0][0] == 3
