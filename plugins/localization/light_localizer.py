@@ -20,10 +20,10 @@ from executive import LightLocalizer, LocalizationError, Pose, Routine, Setting,
 
 from .light_math import fix_from_crossings, sensor_placement
 from .moves import Mover
-from .tracking import HeadingTrack
+from .recording import RecordsHeading
 
 
-class CrossingLocalizer(LightLocalizer):
+class CrossingLocalizer(RecordsHeading, LightLocalizer):
     NAME = "crossing"
     DESCRIPTION = ("position and heading from one turn at a gridline crossing, both colour sensors, "
                    "the odometer's rotation scale measured on the way")
@@ -43,22 +43,9 @@ class CrossingLocalizer(LightLocalizer):
                 min=1.0),
     )
 
-    def __init__(self, **settings):
-        super().__init__(**settings)
-        self.track = HeadingTrack()
-        self.recording = False
-
     @property
     def timeout_s(self) -> float:
         return self.settings["timeout_s"]
-
-    def update(self, frame, now: float) -> None:
-        if self.recording:
-            self.track.push(now, self.robot.pose.theta_deg)
-
-    def reset(self) -> None:
-        self.recording = False
-        self.track.clear()
 
     def fix_routine(self, robot) -> Routine:
         """Turn at the crossing and return a CrossingFix (the odometer is not changed)."""
@@ -69,9 +56,7 @@ class CrossingLocalizer(LightLocalizer):
         mover = Mover(robot, turn_rate_dps=s["turn_rate_dps"])
         yield from mover.wait(0.1)           # the filters settle on the floor where we stopped
         serial = colour.line_count
-        self.track.clear()
-        self.recording = True
-        try:
+        with self.recorded():
             sweep = s["sweep_deg"]
             yield from mover.spin_until(s["turn_rate_dps"],
                                         lambda: True if self.track.turned_deg >= sweep else None,
@@ -82,8 +67,6 @@ class CrossingLocalizer(LightLocalizer):
             deadline = robot.clock.now() + 1.0
             while colour.count < until and robot.clock.now() < deadline:
                 yield
-        finally:
-            self.recording = False
         if len(self.track) < 2:
             raise LocalizationError("the measuring turn recorded no headings")
         t0, t1 = self.track.t[0], self.track.t[-1]

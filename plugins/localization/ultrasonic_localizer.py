@@ -18,7 +18,8 @@ from executive import LocalizationError, Pose, Routine, Setting, UltrasonicLocal
 
 from .moves import Mover
 from .retry import PermanentLocalizationError
-from .tracking import EdgeFinder, HeadingTrack, WallState
+from .recording import RecordsHeading
+from .tracking import EdgeFinder, WallState
 from .ultrasonic_math import heading_correction, local_heading_to_field, position_from_walls, swept_arc_midpoint
 
 FACING = {"west": 270.0, "south": 180.0}   # corner-local headings that face the corner's walls
@@ -32,7 +33,7 @@ class HeadingFix:
     edge: str
 
 
-class WallEdgeLocalizer(UltrasonicLocalizer):
+class WallEdgeLocalizer(RecordsHeading, UltrasonicLocalizer):
     NAME = "wall_edges"
     DESCRIPTION = ("heading from the two edges of the corner walls (falling or rising edge), then the "
                    "distances to the two walls; uses the filtered ultrasonic distance")
@@ -66,29 +67,18 @@ class WallEdgeLocalizer(UltrasonicLocalizer):
 
     def __init__(self, **settings):
         super().__init__(**settings)
-        self.track = HeadingTrack()
         self.distances: list = []      # filtered distance of each recorded cycle
-        self.recording = False
 
     @property
     def timeout_s(self) -> float:
         return self.settings["timeout_s"]
 
     # -- the service: record every cycle while a routine runs ----------------
-    def update(self, frame, now: float) -> None:
-        if not self.recording:
-            return
-        self.track.push(now, self.robot.pose.theta_deg)
+    def record(self, frame, now: float) -> None:
         self.distances.append(self.robot.module("ultrasonic_filter").distance_cm)
 
-    def _start_recording(self) -> None:
-        self.track.clear()
-        self.distances.clear()
-        self.recording = True
-
-    def reset(self) -> None:
-        self.recording = False
-        self.track.clear()
+    def clear_records(self) -> None:
+        super().clear_records()
         self.distances.clear()
 
     # -- routines ----------------------------------------------------------
@@ -99,7 +89,6 @@ class WallEdgeLocalizer(UltrasonicLocalizer):
         """Spin until the EdgeFinder answers on the per-cycle records; returns its heading."""
         s = self.settings
         state = WallState(s["wall_threshold_cm"], s["wall_hysteresis_cm"])
-        self._start_recording()
         seen = [0]
 
         def found():
@@ -111,11 +100,9 @@ class WallEdgeLocalizer(UltrasonicLocalizer):
                     return hit
             return None
 
-        try:
+        with self.recorded():
             return (yield from self.mover(robot).spin_until(rate, found, lambda: self.track.turned_deg,
                                                              s["max_sweep_deg"], what))
-        finally:
-            self.recording = False
 
     def _wait_for_filter(self, robot) -> Routine:
         f = robot.module("ultrasonic_filter")
@@ -128,11 +115,8 @@ class WallEdgeLocalizer(UltrasonicLocalizer):
 
     def _facing_wall(self, robot) -> Routine:
         """Is a wall in front now? The median over a few cycles standing still."""
-        self._start_recording()
-        try:
+        with self.recorded():
             yield from Mover(robot).wait(0.3)
-        finally:
-            self.recording = False
         known = [d for d in self.distances if d is not None]
         return WallState(self.settings["wall_threshold_cm"], 0.0).push(
             statistics.median(known) if known else None)
@@ -209,15 +193,12 @@ class WallEdgeLocalizer(UltrasonicLocalizer):
             if robot.clock.now() > deadline:
                 raise PermanentLocalizationError("the ultrasonic filter stopped giving distances")
             yield
-        self._start_recording()
-        try:
+        with self.recorded():
             deadline = robot.clock.now() + 2.0 + 0.1 * need
             while len(self.distances) < need:
                 if robot.clock.now() > deadline:
                     raise PermanentLocalizationError("the ultrasonic filter stopped giving distances")
                 yield
-        finally:
-            self.recording = False
         values = [d for d in self.distances if d is not None and d < no_echo]
         return statistics.median(values) if values else None
 
