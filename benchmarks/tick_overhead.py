@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import json
 import os
-import sys
 import tempfile
 import time
 
@@ -17,38 +16,15 @@ import py_trees
 from py_trees.blackboard import Blackboard
 from py_trees.common import ComparisonExpression
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, os.path.join(HERE, "..", "tests"))
-
-from executive import Registry, SensorFrame, SimulatedDriver  # noqa: E402
-from executive.config import robot_config_from_dict  # noqa: E402
-from executive.leaves import register as register_core  # noqa: E402
-from executive.mission import load_mission  # noqa: E402
-from executive.runtime import Runner  # noqa: E402
+from executive import Registry
+from executive.config import robot_config_from_dict
+from executive.leaves import register as register_core
+from executive.mission import load_mission
+from executive.runtime import Runner
+from executive.testkit import NullSimulatedDriver  # simulated time, no world: the loop's own cost only
 
 SELECTORS = 9
 TICKS = 20000
-
-
-class NullDriver(SimulatedDriver):
-    """Simulated time, no world: the loop's own cost only."""
-
-    NAME = "null"
-
-    def read(self):
-        return SensorFrame()
-
-    def command(self, speeds):
-        pass
-
-    def stop_all(self):
-        pass
-
-    def advance(self, dt):
-        pass
-
-    def true_pose(self):
-        return None  # no world, so no truth line in the trace (as before the split)
 
 
 def mission_yaml() -> str:
@@ -94,7 +70,7 @@ def time_bare(ticks: int) -> float:
 def time_executive(ticks: int) -> tuple[float, int]:
     reg = Registry()
     register_core(reg)
-    reg.add_module(NullDriver)
+    reg.add_module(NullSimulatedDriver)
     with tempfile.TemporaryDirectory() as tmp:
         path = os.path.join(tmp, "bench.yaml")
         with open(path, "w") as fh:
@@ -103,7 +79,7 @@ def time_executive(ticks: int) -> tuple[float, int]:
         nodes = mission.node_count()
         period = 0.01
         cfg = robot_config_from_dict({"control": {"period_s": period, "tick_hz": 1 / period},
-                                      "modules": {"driver": {"use": "null"}}}, reg)
+                                      "modules": {"driver": {"use": "null-sim"}}}, reg)
         runner = Runner(mission, cfg, trace_path=os.path.join(tmp, "trace.jsonl"),
                         max_time_s=(ticks - 1) * period)
         t0 = time.perf_counter()

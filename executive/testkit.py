@@ -14,6 +14,9 @@ Each test starts with a clean blackboard. The robot is the `robot_config`
 fixture (override it in a conftest.py to test against another driver).
 `pytest --istallion-coverage` prints, at the end of the session, each mission's
 node coverage over every run the tests made with these fixtures.
+
+`NullDriver` (wall clock) and `NullSimulatedDriver` (simulated time) are
+do-nothing drivers, for a test that needs a robot but no world.
 """
 from __future__ import annotations
 
@@ -27,9 +30,11 @@ from py_trees.blackboard import Blackboard
 from .config import RobotConfig, load_robot_config, robot_config_from_dict
 from .coverage import CoverageReport, merge, summarize, table
 from .faults import load_faults
+from .frame import SensorFrame
 from .geometry import Pose
 from .mission import load_mission
 from .registry import default_registry
+from .roles import Driver, SimulatedDriver
 from .runtime import Runner, RunResult
 from .trace import dumps
 
@@ -209,3 +214,35 @@ def pytest_terminal_summary(terminalreporter, exitstatus, config):
         terminalreporter.write_line(f"mission {name}:")
         for line in table(cov):
             terminalreporter.write_line("  " + line)
+
+
+class NullDriver(Driver):
+    """A robot with no devices, for a behaviour's or a module's unit test that needs a driver but no world:
+    it reads an empty `SensorFrame` and ignores every motor command. It does not simulate, so a run on it
+    keeps the wall clock, as on a real robot (subclass it for a fake robot: override `read`, `stats`).
+    Register it (`registry.add_module(NullDriver)`) and name it in a robot config: `driver: {use: "null"}`."""
+
+    NAME = "null"
+
+    def read(self) -> SensorFrame:
+        return SensorFrame()
+
+    def command(self, speeds: dict[str, float]) -> None:
+        pass
+
+    def stop_all(self) -> None:
+        pass
+
+
+class NullSimulatedDriver(NullDriver, SimulatedDriver):
+    """`NullDriver` on simulated time (`use: "null-sim"`): the loop advances the clock, so 10 simulated
+    seconds take milliseconds, but nothing moves and there is no ground truth (`true_pose()` is None, so
+    the trace has no true pose). What is left to measure is the loop's own cost."""
+
+    NAME = "null-sim"
+
+    def advance(self, dt: float) -> None:
+        pass
+
+    def true_pose(self) -> Pose | None:
+        return None

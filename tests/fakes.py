@@ -1,24 +1,16 @@
 """A scripted fake robot for engine tests: kinematic wheels, no physics."""
 import math
 
-from executive import (Behaviour, Driver, OdometryCorrector, Pose, Port, Registry, SensorFrame, Setting, SimulatedDriver,
+from executive import (Behaviour, OdometryCorrector, Pose, Port, Registry, SensorFrame, Setting, SimulatedDriver,
                        Status)
 from executive.leaves import register as register_core
+from executive.testkit import NullDriver
 
 
-class Hardware(Driver):
+class Hardware(NullDriver):
     """A driver that does not simulate: a real robot's (no ground truth, the wall clock)."""
 
     NAME = "hardware"
-
-    def read(self):
-        return SensorFrame()
-
-    def command(self, speeds):
-        pass
-
-    def stop_all(self):
-        pass
 
 
 class KinematicDriver(SimulatedDriver):
