@@ -4,7 +4,8 @@ from py_trees.common import Status
 from .behaviour import Behaviour
 from .clock import Clock, SimClock, WallClock
 from .config import RobotConfig, load_robot_config
-from .entries import BlackboardEntry
+from .entries import (FIELD_SIZE_KEY, MAX_FIELD_TILES, NO_GO_KEY, BlackboardEntry, Zone, ZoneCircle, ZonePolygon,
+                      parse_field_size, parse_zones)
 from .errors import DriverError, IStallionError, SourceError, SourceErrors, sorted_errors
 from .frame import MOTORS, SensorFrame
 from .geometry import TILE_CM, Pose, advance, bearing_deg, corner_transform, tiles_to_cm, wrap180, wrap360
@@ -23,9 +24,9 @@ from .roles import (ROLE_CLASSES, ROLES, BallLauncher, ColourFilter, Detour, Dri
 from .yamlsrc import Where, file_identity, load_file, plain, where_item, where_key, where_of, where_value
 
 __all__ = [
-    "Status", "Behaviour", "BlackboardEntry", "Clock", "SimClock", "WallClock", "RobotConfig", "load_robot_config",
-    "DriverError", "IStallionError", "SourceError", "SourceErrors", "sorted_errors", "MOTORS", "SensorFrame",
-    "TILE_CM",
+    "Status", "Behaviour", "BlackboardEntry", "FIELD_SIZE_KEY", "MAX_FIELD_TILES", "NO_GO_KEY", "Zone", "ZoneCircle",
+    "ZonePolygon", "parse_field_size", "parse_zones", "Clock", "SimClock", "WallClock", "RobotConfig", "load_robot_config",
+    "DriverError", "IStallionError", "SourceError", "SourceErrors", "sorted_errors", "MOTORS", "SensorFrame", "TILE_CM",
     "Pose", "advance", "bearing_deg", "corner_transform", "tiles_to_cm", "wrap180", "wrap360",
     "resolve_include", "unknown_top_keys", "Instructions", "load_instructions", "Mission", "load_mission", "Module",
     "REQUIRED", "Output", "Parameter", "Port", "PortError", "Setting", "check_mapping", "did_you_mean",

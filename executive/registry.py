@@ -10,7 +10,7 @@ from importlib import metadata
 from typing import Callable
 
 from .behaviour import Behaviour
-from .entries import BlackboardEntry
+from .entries import ENGINE_ENTRIES, BlackboardEntry
 from .errors import IStallionError
 from .modules import Module
 from .ports import did_you_mean
@@ -54,6 +54,13 @@ class Registry:
     origins: dict[str, str] = field(default_factory=dict)
     broken: list = field(default_factory=list)  # plugins that failed to load: one line each
     _current: str = "python"
+
+    def __post_init__(self) -> None:
+        # the keys the engine defines itself (field_size, no_go): checked whichever plugins load
+        for entry in ENGINE_ENTRIES:
+            if entry.key not in self.entries:
+                self.entries[entry.key] = entry
+                self.origins.setdefault("e:" + entry.key, "executive")
 
     # -- adding --------------------------------------------------------------
     def add_behaviour(self, cls: type) -> type:

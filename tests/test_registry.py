@@ -78,7 +78,7 @@ def test_a_blackboard_entry_is_checked_where_a_mission_gives_it(tmp_path):
     reg.load_one("other", lambda: lambda r: r.add_blackboard_entry(
         BlackboardEntry("level", "int", "any level", int)))
     assert "blackboard entry 'level' is already defined by levels" in reg.broken[0]
-    assert reg.describe()["blackboard_entries"] == [
+    assert [e for e in reg.describe()["blackboard_entries"] if e["plugin"] != "executive"] == [
         {"key": "level", "type": "even int", "description": "an even level", "plugin": "levels"}]
     m = tmp_path / "m.yaml"
     m.write_text("blackboard:\n  level: 4\nroot: success\n")

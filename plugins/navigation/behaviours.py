@@ -10,19 +10,18 @@ from __future__ import annotations
 
 from py_trees.common import Access
 
-from executive import (TILE_CM, Behaviour, Pathfinder, Pose, Port, PortError, Status, corner_transform,
-                       tiles_to_cm)
+from executive import (NO_GO_KEY, TILE_CM, Behaviour, Pathfinder, Pose, Port, PortError, Status, Zone,
+                       corner_transform, parse_field_size, parse_zones, tiles_to_cm)
 
-from .common import FIELD_TILES_PORT, field_point, fmt_point, off_field, parse_field_tiles
+from .common import FIELD_TILES_PORT, field_point, fmt_point, off_field
 from .navigator_math import heading_to
 from .pathfinder import AStarPathfinder, AxisPathfinder, SegmentedPathfinder
-from .zones import Zone, parse_zones, path_conflict, zone_at
+from .zones import path_conflict, zone_at
 
 # the Status members, looked up once: Status.X goes through the enum machinery (~0.5 us) each time,
 # and several of these run every tick (issue 17)
 RUNNING, SUCCESS, FAILURE = Status.RUNNING, Status.SUCCESS, Status.FAILURE
 
-NO_GO_KEY = "no_go"          # the shared contract: zones the robot must keep out of (cm)
 BODY_HALF_WIDTH_CM = 8.0     # a straight leg the behaviour draws itself keeps this from every zone
 
 TRAVEL_REQUIRES = ("navigator", "pathfinder", "pilot", "obstacle_avoider")
@@ -86,9 +85,9 @@ class _Travel(Behaviour):
         if given is None:
             return tuple(pathfinder.field_tiles)
         try:
-            tiles = parse_field_tiles(given)
+            tiles = parse_field_size(given, "field_tiles")
         except ValueError as exc:
-            raise Refused(f"field_tiles: {exc}") from None
+            raise Refused(str(exc)) from None
         pathfinder.set_field(tiles)
         return tiles
 

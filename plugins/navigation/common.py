@@ -1,14 +1,14 @@
 """Pieces the navigation modules and behaviours share: settings with their
-defaults, a point port checked against the field, the field's size.
+defaults, a point port checked against the field, the field's size (its parser is the
+engine's `parse_field_size`, bounded by `MAX_FIELD_TILES`, the largest field the
+ground-station link can describe).
 """
 from __future__ import annotations
 
 from typing import Any, Optional
 
-from executive import REQUIRED, TILE_CM, Port
+from executive import MAX_FIELD_TILES, REQUIRED, TILE_CM, Port
 
-# The largest field the ground-station link can describe (FIELD_X / FIELD_Y ≤ 64 tiles).
-MAX_FIELD_TILES = 64.0
 DEFAULT_FIELD_TILES = (12, 12)
 
 
@@ -17,21 +17,12 @@ def field_point(name: str, description: str, default: Any = REQUIRED, points: bo
     MAX_FIELD_TILES) or outside the mission's `field_size` is rejected when the
     mission loads; the run checks it against the actual field (off_field())."""
     return Port(name, "points" if points else "point", default, "tiles", description,
-                min=0.0, max=MAX_FIELD_TILES, within="field_size")
+                min=0.0, max=float(MAX_FIELD_TILES), within="field_size")
 
 
 FIELD_TILES_PORT = Port("field_tiles", "any", None, "tiles",
                         "field size [nx, ny]; null: the pathfinder's field_tiles setting. "
                         "Give \"${field_size}\" to use the map information")
-
-
-def parse_field_tiles(value: Any) -> tuple[int, int]:
-    """[nx, ny] as two whole numbers of tiles >= 1, or ValueError saying why."""
-    if (not isinstance(value, (list, tuple)) or len(value) != 2
-            or any(isinstance(v, bool) or not isinstance(v, (int, float)) or v != int(v) or v < 1
-                   for v in value)):
-        raise ValueError(f"the field size must be [nx, ny] in whole tiles >= 1, got {value!r}")
-    return int(value[0]), int(value[1])
 
 
 def off_field(point_cm: tuple[float, float], field_tiles: tuple[int, int],

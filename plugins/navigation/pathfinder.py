@@ -11,15 +11,27 @@ from __future__ import annotations
 import math
 from typing import Any, Optional
 
-from executive import TILE_CM, Pathfinder, PortError, Setting
+from executive import TILE_CM, Pathfinder, PortError, Setting, Zone, parse_field_size, parse_zones
 
-from .common import DEFAULT_FIELD_TILES, fmt_point, parse_field_tiles
+from .common import DEFAULT_FIELD_TILES, fmt_point
 from .pathfinding_math import (ORDERS, Point, TileGrid, astar_path, axis_path, block_obstacles, crosses_blocked,
                                segmented_path, swap_order, unreachable_reason)
-from .zones import Zone, block_zones, parse_zones, path_conflict, zone_at
+from .zones import block_zones, path_conflict, zone_at
 
-FIELD_TILES_SETTING = Setting("field_tiles", "list", list(DEFAULT_FIELD_TILES), "tiles",
-                              "field size [nx, ny] (targets off it are refused; the A* grid)")
+class FieldTiles(Setting):
+    """A field size [nx, ny], checked at config load as the blackboard's field_size is (executive.parse_field_size)."""
+
+    def coerce(self, value: Any) -> Any:
+        value = super().coerce(value)
+        try:
+            parse_field_size(value, self.name)
+        except ValueError as exc:
+            raise PortError(str(exc)) from None
+        return value
+
+
+FIELD_TILES_SETTING = FieldTiles("field_tiles", "list", list(DEFAULT_FIELD_TILES), "tiles",
+                                 "field size [nx, ny] (targets off it are refused; the A* grid)")
 ORDER_SETTING = Setting("order", "str", "xy", "", "which axis first: xy (x then y) or yx", choices=ORDERS)
 CLEARANCE_SETTING = Setting("clearance_cm", "float", 12.0, "cm", "how far paths keep from the no-go zones "
                             "(blackboard no_go): half the robot's width (8 cm) plus a margin; a target "
@@ -32,7 +44,7 @@ class _OnField:
 
     def __init__(self, **settings):
         super().__init__(**settings)
-        self._field_tiles = parse_field_tiles(self.settings["field_tiles"])
+        self._field_tiles = parse_field_size(self.settings["field_tiles"], "field_tiles")
         self.no_go: list[Zone] = []
         self.grid: TileGrid = self._base_grid()
         self._base_cells = self.grid.blocked

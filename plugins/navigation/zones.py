@@ -1,7 +1,8 @@
-"""No-go zones (blackboard `no_go`), as pure functions: parse, distances, paths, the tile grid.
+"""No-go zones (blackboard `no_go`), as pure functions: distances, paths, the tile grid.
 
-The shared contract (a mission's blackboard, a MAVLink fence upload): a list
-of zones in the field frame, in cm,
+The shared contract (a mission's blackboard, a MAVLink fence upload) and its
+parser are the engine's (`executive.parse_zones`, `NO_GO_KEY`, the zone types
+`ZoneCircle` and `ZonePolygon`): a list of zones in the field frame, in cm,
 
     {"circle": {"center": [x, y], "radius_cm": r}}
     {"polygon": [[x, y], [x, y], [x, y], ...]}      (3 vertices or more)
@@ -12,76 +13,11 @@ every zone: no segment comes closer, and a target closer than that is refused.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import Any, Optional, Union
+from typing import Optional
+
+from executive import Zone, ZoneCircle as Circle, ZonePolygon as Polygon
 
 from .pathfinding_math import Point, TileGrid
-
-
-@dataclass(frozen=True)
-class Circle:
-    center: Point
-    radius_cm: float
-
-    def describe(self) -> str:
-        return f"circle at ({self.center[0]:.1f}, {self.center[1]:.1f}) cm, radius {self.radius_cm:g} cm"
-
-
-@dataclass(frozen=True)
-class Polygon:
-    vertices: tuple[Point, ...]
-
-    def describe(self) -> str:
-        return f"polygon of {len(self.vertices)} vertices from ({self.vertices[0][0]:.1f}, {self.vertices[0][1]:.1f}) cm"
-
-
-Zone = Union[Circle, Polygon]
-
-
-def _number(where: str, value: Any) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise ValueError(f"{where} must be a finite number, got {value!r}")
-    return float(value)
-
-
-def _point(where: str, value: Any) -> Point:
-    if not isinstance(value, (list, tuple)) or len(value) != 2:
-        raise ValueError(f"{where} must be a point [x, y] in cm, got {value!r}")
-    return _number(f"{where}[0]", value[0]), _number(f"{where}[1]", value[1])
-
-
-def parse_zone(where: str, item: Any) -> Zone:
-    """One zone of the contract, or ValueError saying what is wrong (where: e.g. "no_go[2]")."""
-    if not isinstance(item, dict) or len(item) != 1 or next(iter(item)) not in ("circle", "polygon"):
-        raise ValueError(f"{where} must be {{circle: {{center: [x, y], radius_cm: r}}}} or "
-                         f"{{polygon: [[x, y], ...]}} (cm), got {item!r}")
-    kind, body = next(iter(item.items()))
-    if kind == "circle":
-        if not isinstance(body, dict) or set(body) != {"center", "radius_cm"}:
-            raise ValueError(f"{where}.circle needs exactly 'center' and 'radius_cm', got {body!r}")
-        radius = _number(f"{where}.circle.radius_cm", body["radius_cm"])
-        if radius <= 0.0:
-            raise ValueError(f"{where}.circle.radius_cm must be > 0, got {radius:g}")
-        return Circle(_point(f"{where}.circle.center", body["center"]), radius)
-    if not isinstance(body, (list, tuple)) or len(body) < 3:
-        raise ValueError(f"{where}.polygon needs 3 vertices or more, got {body!r}")
-    vertices = tuple(_point(f"{where}.polygon[{k}]", v) for k, v in enumerate(body))
-    if abs(_area(vertices)) < 1e-9:
-        raise ValueError(f"{where}.polygon has no area (its vertices are on one line)")
-    return Polygon(vertices)
-
-
-def parse_zones(value: Any, name: str = "no_go") -> list[Zone]:
-    """The blackboard's zones (None: none), or ValueError naming the bad item."""
-    if value is None:
-        return []
-    if not isinstance(value, (list, tuple)):
-        raise ValueError(f"{name} must be a list of zones, got {value!r}")
-    return [parse_zone(f"{name}[{k}]", item) for k, item in enumerate(value)]
-
-
-def _area(vertices) -> float:
-    return 0.5 * sum(a[0] * b[1] - b[0] * a[1] for a, b in zip(vertices, vertices[1:] + vertices[:1]))
 
 
 def _edges(vertices):

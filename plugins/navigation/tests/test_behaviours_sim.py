@@ -182,6 +182,9 @@ def test_target_off_this_field_fails_at_once(scene):
     # the field size can come from the mission (map information)
     r = scene('go_to: {target: [9, 5], field_tiles: "${map_size}"}', blackboard={"map_size": [8, 8]})
     assert r.status == "FAILURE" and "outside the 8 x 8 tile field" in r.reason
+    # one bound for every field size (executive.MAX_FIELD_TILES)
+    r = scene('go_to: {target: [9, 5], field_tiles: "${map_size}"}', blackboard={"map_size": [65, 8]})
+    assert r.status == "FAILURE" and "field_tiles[0] must be within 1..64 tiles, got 65" in r.reason, r.reason
 
 
 def test_jammed_robot_stops_and_fails_cleanly(scene):

@@ -5,9 +5,9 @@ import math
 
 import pytest
 
-from executive import Geometry, Port, Pose, PortError, SensorFrame, Situation, SourceErrors, Status
+from executive import Geometry, Port, Pose, PortError, SensorFrame, Situation, SourceErrors, Status, parse_field_size
 from executive.config import robot_config_from_dict
-from plugins.navigation.common import off_field, parse_field_tiles
+from plugins.navigation.common import off_field
 from plugins.navigation.navigator import HeadingHoldNavigator
 from plugins.navigation.obstacle_avoider import (AStarAvoider, SwapAxesAvoider, WallFollowAvoider,
                                                  travelled_axis_order)
@@ -163,6 +163,15 @@ def test_bad_known_obstacles_are_rejected_when_the_config_loads(istallion_regist
         assert needle in str(err.value)
 
 
+def test_a_bad_field_tiles_setting_is_rejected_when_the_config_loads(istallion_registry):
+    for bad in ([100, 12], [0, 12], [12.5, 12], "12"):
+        with pytest.raises(SourceErrors) as err:
+            robot_config_from_dict({"modules": {"driver": {"use": "sim"},
+                                                "pathfinder": {"use": "segmented", "field_tiles": bad}}},
+                                   istallion_registry)
+        assert "field_tiles" in str(err.value)
+
+
 def test_set_field_keeps_the_detected_obstacles():
     pf = AStarPathfinder(field_tiles=[6, 6])
     pf.grid.block_cell(2, 2)
@@ -185,10 +194,10 @@ def test_field_point_checks_each_coordinate():
 def test_off_field_and_field_size():
     assert off_field((0.0, 12 * T), (12, 12)) is None          # the wall itself is on the field
     assert "outside the 12 x 8 tile field" in off_field((3 * T, 8.5 * T), (12, 8))
-    assert parse_field_tiles([8, 6.0]) == (8, 6)
-    for bad in ([8], [8, 0], [8, 2.5], "8x8", [True, 3]):
-        with pytest.raises(ValueError):
-            parse_field_tiles(bad)
+    assert parse_field_size([8, 6.0], "field_tiles") == (8, 6)
+    for bad in ([8], [8, 0], [8, 2.5], "8x8", [True, 3], [65, 3]):
+        with pytest.raises(ValueError, match="field_tiles"):
+            parse_field_size(bad, "field_tiles")
 
 
 # --- pilot pieces ------------------------------------------------------------------

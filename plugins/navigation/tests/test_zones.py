@@ -1,38 +1,16 @@
-"""No-go zones (blackboard `no_go`): the pure geometry, and the pathfinders planning round them."""
+"""No-go zones (blackboard `no_go`): the pure geometry, and the pathfinders planning round them (the parser
+is the engine's: tests/test_entries.py)."""
 import math
 
 import pytest
 
 from plugins.navigation.pathfinder import AStarPathfinder, AxisPathfinder, SegmentedPathfinder
 from plugins.navigation.pathfinding_math import TileGrid, crosses_blocked
-from plugins.navigation.zones import (Circle, Polygon, block_zones, distance_to_zone, parse_zones, path_conflict,
-                                      segment_distance_to_zone, zone_at)
+from executive import parse_zones
+from plugins.navigation.zones import block_zones, distance_to_zone, path_conflict, segment_distance_to_zone, zone_at
 
 T = 30.48
 SQUARE = {"polygon": [[100, 100], [140, 100], [140, 140], [100, 140]]}
-
-
-def test_zones_parse_from_the_contract():
-    zones = parse_zones([{"circle": {"center": [50, 60], "radius_cm": 10}}, SQUARE])
-    assert zones == [Circle((50.0, 60.0), 10.0), Polygon(((100.0, 100.0), (140.0, 100.0), (140.0, 140.0),
-                                                          (100.0, 140.0)))]
-    assert parse_zones(None) == [] and parse_zones([]) == []
-
-
-@pytest.mark.parametrize("value, needle", [
-    ({"circle": {}}, "no_go must be a list of zones"),
-    ([{"box": {}}], "no_go[0] must be {circle"),
-    ([SQUARE, {"circle": {"center": [1, 2]}}], "no_go[1].circle needs exactly 'center' and 'radius_cm'"),
-    ([{"circle": {"center": [1, 2], "radius_cm": -3}}], "no_go[0].circle.radius_cm must be > 0"),
-    ([{"circle": {"center": [1, "a"], "radius_cm": 3}}], "no_go[0].circle.center[1] must be a finite number"),
-    ([{"polygon": [[0, 0], [1, 1]]}], "no_go[0].polygon needs 3 vertices or more"),
-    ([{"polygon": [[0, 0], [1, 1], [2, 2]]}], "no_go[0].polygon has no area"),
-    ([{"polygon": [[0, 0], [1, 0], [float("nan"), 2]]}], "no_go[0].polygon[2][0] must be a finite number"),
-])
-def test_bad_zones_are_refused_saying_which(value, needle):
-    with pytest.raises(ValueError) as err:
-        parse_zones(value)
-    assert needle in str(err.value)
 
 
 def test_distances_to_circles_and_polygons():

@@ -1,0 +1,2 @@
+parameters:
+  field_size: [100, 12]
