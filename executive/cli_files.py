@@ -14,6 +14,7 @@ import sys
 from dataclasses import dataclass
 
 from .config import TOP_KEYS as ROBOT_KEYS, RobotConfig, load_robot_config
+from .entries import FIELD_SIZE_KEY
 from .errors import EXIT_BAD_INPUT, EXIT_OK, IStallionError, OutputError, SourceError, SourceErrors, sorted_errors
 from .faults import check_nodes, load_faults
 from .includes import REPO, SHIPPED, resolve_include, shipped
@@ -25,7 +26,6 @@ from .substitute import apply_rules, load_rules, mission_node_names
 from .yamlsrc import Where, load_file, read_text, where_key
 
 DEFAULT_ROBOT = os.path.join("missions", "robots", "sim.yaml")
-FIELD_KEY = "field_size"  # the blackboard key with the field size [nx, ny] in tiles (docs/missions.md)
 SHARED_KEYS = ("description", "include")  # top-level keys every kind may have
 QGC_WPL = ("a QGC WPL waypoint file, for a ground station such as MAVProxy ('wp load', with "
            "'istallion sim --link'); istallion's own instructions are YAML with 'parameters' and 'items'")
@@ -377,10 +377,10 @@ def _items_inside(instructions, values, source) -> list[SourceError]:
         return []
     out = []
     for item, w in zip(instructions.items, instructions.item_wheres):
-        if item["kind"] == "waypoint" and _off_field([item["point"]], values.get(FIELD_KEY)) is not None:
+        if item["kind"] == "waypoint" and _off_field([item["point"]], values.get(FIELD_SIZE_KEY)) is not None:
             x, y = item["point"]
             out.append(w.error(f"waypoint [{x:g}, {y:g}] is outside "
-                               f"{_field_text(values[FIELD_KEY], FIELD_KEY, source)}"))
+                               f"{_field_text(values[FIELD_SIZE_KEY], FIELD_SIZE_KEY, source)}"))
     return out
 
 

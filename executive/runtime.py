@@ -23,6 +23,7 @@ from .coverage import CoverageVisitor
 from .faults import LINK_KINDS, FaultPlan
 from .priority import raise_priority, restore as restore_priority
 from .driver import OnSimulatedWorld
+from .entries import FIELD_SIZE_KEY
 from .roles import SERVICE_ORDER, SimulatedDriver
 from .errors import DriverError, IStallionError, Stopped
 from .mission import Mission
@@ -429,7 +430,7 @@ class Runner:
         # a ${key} bound reads the value last given from outside the tree (a `fire` counts `balls` down)
         board = {**{k.lstrip("/"): v for k, v in Blackboard.storage.items()}, **self.given.values()}
         corner = hints.get("start_corner", board.get("start_corner"))
-        size = hints.get("field_size", board.get("field_size"))
+        size = hints.get(FIELD_SIZE_KEY, board.get(FIELD_SIZE_KEY))
         facts = Facts(truth=robot.simulator is not None, end_s=now, stats=self.stats,
                       pose_true=self.truth.as_dict() if self.truth else None,
                       pose_est=self.est.as_dict() if self.est else None,

@@ -35,14 +35,11 @@ from dataclasses import dataclass
 
 from py_trees.blackboard import Blackboard
 
-from executive import TILE_CM, OdometryCorrector, Pose, PortError, Setting, wrap180, wrap360
+from executive import (FIELD_SIZE_KEY, MAX_FIELD_TILES, TILE_CM, OdometryCorrector, Pose, PortError, Setting,
+                       wrap180, wrap360)
 
 from .corrector_math import (OdoState, interpolate_state, line_axis_for_heading, line_fix, nearest_axis_heading,
                              nearest_gridline, sensor_position, turn_about, turn_all_about)
-
-
-FIELD_KEY = "field_size"    # the blackboard key with the mission's field size [nx, ny], tiles
-MAX_FIELD_TILES = 64        # no field size known anywhere: gridlines up to this
 
 
 @dataclass(frozen=True)
@@ -51,7 +48,7 @@ class _Removed(Setting):
 
     def coerce(self, value):
         raise PortError(f"'{self.name}' is no longer a setting of the odometry corrector: it takes the "
-                        f"field size from the mission's field (the blackboard's {FIELD_KEY}, which the "
+                        f"field size from the mission's field (the blackboard's {FIELD_SIZE_KEY}, which the "
                         f"simulated field or the instructions fill); drop the setting")
 
 
@@ -146,12 +143,12 @@ class TwoSensorCorrector(OdometryCorrector):
         value, replaced by the simulated field's and the instructions'), else the simulated
         field's, else the pathfinder's; else gridlines up to MAX_FIELD_TILES."""
         try:
-            tiles = _tiles(Blackboard.get("/" + FIELD_KEY))
+            tiles = _tiles(Blackboard.get("/" + FIELD_SIZE_KEY))
         except KeyError:
             tiles = None
         robot = self.robot
         if tiles is None and robot.simulator is not None:
-            tiles = _tiles(robot.simulator.map_hints().get(FIELD_KEY))
+            tiles = _tiles(robot.simulator.map_hints().get(FIELD_SIZE_KEY))
         if tiles is None and robot.has("pathfinder"):
             tiles = _tiles(robot.module("pathfinder").field_tiles)
         return tiles or (MAX_FIELD_TILES, MAX_FIELD_TILES)

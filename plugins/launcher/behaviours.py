@@ -7,8 +7,8 @@ from typing import Optional
 
 from py_trees.common import Access
 
-from executive import (REQUIRED, TILE_CM, BallLauncher, Behaviour, Motion, Output, Pathfinder, Port, PortError,
-                       Pose, Salvo, Status, tiles_to_cm)
+from executive import (MAX_FIELD_TILES, NO_GO_KEY, REQUIRED, TILE_CM, BallLauncher, Behaviour, Motion, Output,
+                       Pathfinder, Port, PortError, Pose, Salvo, Status, parse_field_size, tiles_to_cm)
 
 from .launcher_math import beyond_range, launch_crossings
 
@@ -137,16 +137,6 @@ class Fire(Behaviour):
                 self.robot.drive(0.0, 0.0)
 
 
-NO_GO_KEY = "no_go"   # the shared contract: zones the robot must keep out of (the pathfinder's job)
-
-
-def _field_size(value) -> tuple[int, int]:
-    if (not isinstance(value, (list, tuple)) or len(value) != 2
-            or any(isinstance(v, bool) or not isinstance(v, (int, float)) or v != int(v) or v < 1 for v in value)):
-        raise ValueError(f"field_tiles: the field size must be [nx, ny] in whole tiles >= 1, got {value!r}")
-    return int(value[0]), int(value[1])
-
-
 class ChooseLaunchPoint(Behaviour):
     TYPE = "choose_launch_point"
     DESCRIPTION = ("the launch point: the one on the blackboard when it is set (the instructions'), else a "
@@ -155,7 +145,8 @@ class ChooseLaunchPoint(Behaviour):
                    "writes it")
     REQUIRES = ("ball_launcher",)
     PORTS = (
-        Port("target", "point", REQUIRED, "tiles", "what the balls must hit", min=0.0, max=64.0, within="field_size"),
+        Port("target", "point", REQUIRED, "tiles", "what the balls must hit", min=0.0, max=float(MAX_FIELD_TILES),
+             within="field_size"),
         Port("field_tiles", "any", None, "tiles", "field size [nx, ny]; null: the pathfinder's (else 12 x 12). "
              "Give \"${field_size}\" to use the map information"),
         Port("max_miss_cm", "float", 10.0, "cm", "a crossing qualifies when its distance to the target is within "
@@ -200,7 +191,7 @@ class ChooseLaunchPoint(Behaviour):
         target = tiles_to_cm(target_tiles)
         planner = self._planner()
         given = self.param("field_tiles")
-        field = _field_size(given) if given is not None else (tuple(planner.field_tiles) if planner else (12, 12))
+        field = parse_field_size(given, "field_tiles") if given is not None else (tuple(planner.field_tiles) if planner else (12, 12))
         launcher: BallLauncher = self.robot.module("ball_launcher")
         pose = self.robot.pose
         start = (pose.x_cm, pose.y_cm)

@@ -15,8 +15,8 @@ from __future__ import annotations
 
 from typing import Callable, Optional
 
-from executive import (TILE_CM, Behaviour, LocalizationError, OdometryCorrector, Pose, Port, Routine, Status,
-                       corner_transform, wrap360)
+from executive import (FIELD_SIZE_KEY, MAX_FIELD_TILES, TILE_CM, Behaviour, LocalizationError, OdometryCorrector,
+                       Pose, Port, Routine, Status, corner_transform, wrap360)
 
 from .retry import PermanentLocalizationError, final_reason, retry_note, should_retry
 
@@ -25,7 +25,8 @@ EDGE = Port("edge", "str", "falling", "", "falling: the sweeps start facing open
             choices=("falling", "rising"))
 CORNER = Port("corner", "int", 0, "", "the start corner: 0 lower-left, 1 lower-right, 2 upper-right, "
               "3 upper-left", min=0, max=3)
-FIELD_SIZE = Port("field_size", "point", (12, 12), "tiles", "field size in tiles [nx, ny]")
+FIELD_SIZE = Port(FIELD_SIZE_KEY, "point", (12, 12), "tiles", "field size in tiles [nx, ny] (give \"${field_size}\" "
+                  "for the blackboard's)", min=1.0, max=float(MAX_FIELD_TILES))
 RETRIES = Port("retries", "int", 2, "", "how many times a step that failed for a reason a second try can "
                "fix (no wall edge in the sweep, a gridline missed, a turn not finished in time) is tried "
                "again; a bad parameter or a sensor that gives nothing fails at once", min=0, max=10)

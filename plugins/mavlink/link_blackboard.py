@@ -13,11 +13,12 @@ from __future__ import annotations
 from py_trees.blackboard import Client
 from py_trees.common import Access
 
+from executive import NO_GO_KEY
+
 from . import bridge
 from .params import ParamError
 
 BALLS_KEY = "balls"
-NO_GO_KEY = "no_go"          # the shared contract: zones the robot keeps out of (field cm; fence.py)
 
 
 class LinkBlackboard:

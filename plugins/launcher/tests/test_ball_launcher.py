@@ -296,6 +296,12 @@ def test_no_crossing_within_range_is_refused_with_the_reason(run_behaviour, rang
             "(150 cm) of the target [2.00, 2.00] tiles") in r.reason, r.reason
 
 
+def test_a_field_beyond_the_largest_is_refused_saying_the_limit(run_behaviour, range_field):
+    r = run_behaviour('choose_launch_point: {target: [2, 2], field_tiles: [65, 4]}', blackboard={"launch_point": None},
+                      field=range_field, max_ticks=10)
+    assert r.status == "FAILURE" and "field_tiles[0] must be within 1..64 tiles, got 65" in r.reason, r.reason
+
+
 # --- a jammed launcher in the simulator (--faults) -----------------------------------------------
 
 def _fire_with_a_jam(tmp_path, robot_config, registry, field, duration_s):

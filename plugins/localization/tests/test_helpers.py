@@ -54,3 +54,13 @@ def test_the_localizers_register_under_their_roles_with_their_timeouts():
     light = registry.module_class("light_localizer", "crossing")
     assert issubclass(us, UltrasonicLocalizer) and issubclass(light, LightLocalizer)
     assert us(timeout_s=12.0).timeout_s == 12.0 and light().timeout_s == 60.0
+
+
+def test_a_field_size_given_to_localize_is_bounded_like_the_blackboard_one(tmp_path):
+    from executive import SourceErrors
+
+    m = tmp_path / "m.yaml"
+    m.write_text("root:\n  localize: {field_size: [65, 12]}\n")
+    with pytest.raises(SourceErrors) as err:
+        load_mission(str(m), default_registry())
+    assert "field_size" in str(err.value) and "1..64" in str(err.value), str(err.value)
