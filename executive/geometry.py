@@ -37,6 +37,41 @@ def advance(x: float, y: float, theta_deg: float, d: float) -> tuple[float, floa
     return x + d * math.sin(t), y + d * math.cos(t)
 
 
+# -- the two colour sensors (robot.Geometry: colour_behind_cm, colour_separation_cm) -------------
+# They sit behind_cm behind the axle centre along the heading and separation_cm apart across it,
+# the left one at -separation/2 (to the robot's left), the right one at +separation/2.
+
+def _lateral_side(sensor: str) -> float:
+    if sensor not in ("left", "right"):
+        raise ValueError(f"sensor must be 'left' or 'right', got {sensor!r}")
+    return 1.0 if sensor == "right" else -1.0
+
+
+def colour_sensor_position(x: float, y: float, heading_deg: float, behind_cm: float, separation_cm: float,
+                           sensor: str) -> tuple[float, float]:
+    """Where a colour sensor is when the axle centre is at (x, y) with this heading."""
+    t = math.radians(heading_deg)
+    lateral = 0.5 * separation_cm * _lateral_side(sensor)
+    return (x - behind_cm * math.sin(t) + lateral * math.cos(t),
+            y - behind_cm * math.cos(t) - lateral * math.sin(t))
+
+
+def centre_across_line(line_cm: float, line_axis: str, heading_deg: float, behind_cm: float,
+                       separation_cm: float, sensor: str) -> float:
+    """The axle centre's coordinate across a gridline at the moment `sensor` is on it: its x for
+    the line x = line_cm (line_axis "x"), its y for y = line_cm ("y")."""
+    if line_axis not in ("x", "y"):
+        raise ValueError(f"line_axis must be 'x' or 'y', got {line_axis!r}")
+    side = _lateral_side(sensor)
+    t = math.radians(heading_deg)
+    forward = (math.sin(t), math.cos(t))
+    right = (math.cos(t), -math.sin(t))
+    k = 0 if line_axis == "x" else 1
+    # sensor = centre - behind*forward + side*(separation/2)*right, and sensor[k] = line
+    offset = -behind_cm * forward[k] + side * 0.5 * separation_cm * right[k]
+    return line_cm - offset
+
+
 @dataclass(frozen=True)
 class Pose:
     x_cm: float = 0.0

@@ -25,10 +25,9 @@ import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
-from executive import wrap360
+from executive import centre_across_line, wrap360
 
 _SENSORS = ("left", "right")
-_AXES = ("x", "y")
 
 
 def _check_sensor(name: str, which: str) -> float:
@@ -50,28 +49,6 @@ def heading_error_deg(s_cm: float, c_cm: float, first: str = "left") -> float:
     side = _check_sensor("first", first)
     # left first while driving forward means the left sensor leads: turned clockwise
     return -side * math.degrees(math.atan(s_cm / c_cm))
-
-
-def coordinate_across_line(line_coord_cm: float, line_axis: str, heading_deg: float,
-                           behind_cm: float, separation_cm: float, sensor: str) -> float:
-    """Centre's coordinate across the line at the moment ``sensor`` is on it.
-
-    line_axis "x": the line is x = line_coord_cm (vertical), the result is the
-    centre's x; "y": the line is y = line_coord_cm (horizontal), the result is
-    the centre's y. heading_deg is the true heading (nominal + eps); sensor is
-    the one on the line at that moment (the second to cross, for the update
-    made when both have crossed).
-    """
-    if line_axis not in _AXES:
-        raise ValueError(f"line_axis must be 'x' or 'y', got {line_axis!r}")
-    side = _check_sensor("sensor", sensor)
-    t = math.radians(heading_deg)
-    forward = (math.sin(t), math.cos(t))
-    right = (math.cos(t), -math.sin(t))
-    k = 0 if line_axis == "x" else 1
-    # sensor = centre - behind*forward + side*(c/2)*right, and sensor[k] = line
-    offset = -behind_cm * forward[k] + side * 0.5 * separation_cm * right[k]
-    return line_coord_cm - offset
 
 
 def nearest_axis_heading(theta_deg: float) -> float:
@@ -119,7 +96,7 @@ def line_fix(theta_est_deg: float, s_cm: float, first: str, line_coord_cm: float
     theta = wrap360(nominal + heading_error_deg(s_cm, separation_cm, first))
     second = "right" if first == "left" else "left"
     axis = line_axis_for_heading(nominal)
-    coord = coordinate_across_line(line_coord_cm, axis, theta, behind_cm, separation_cm, second)
+    coord = centre_across_line(line_coord_cm, axis, theta, behind_cm, separation_cm, second)
     return LineFix(theta, coord, axis)
 
 
@@ -165,12 +142,3 @@ def turn_all_about(points, cx: float, cy: float, dtheta_deg: float) -> list[tupl
         dx, dy = px - cx, py - cy
         out.append((cx + dx * cos_a + dy * sin_a, cy - dx * sin_a + dy * cos_a))
     return out
-
-
-def sensor_position(x: float, y: float, heading_deg: float, behind_cm: float, separation_cm: float,
-                    side: str) -> tuple[float, float]:
-    """Where a colour sensor is for a centre pose (behind the axle, ±separation/2 across)."""
-    t = math.radians(heading_deg)
-    lateral = 0.5 * separation_cm * (1.0 if side == "right" else -1.0)
-    return (x - behind_cm * math.sin(t) + lateral * math.cos(t),
-            y - behind_cm * math.cos(t) - lateral * math.sin(t))

@@ -36,10 +36,10 @@ from dataclasses import dataclass
 from py_trees.blackboard import Blackboard
 
 from executive import (FIELD_SIZE_KEY, MAX_FIELD_TILES, TILE_CM, OdometryCorrector, Pose, PortError, Setting,
-                       wrap180, wrap360)
+                       colour_sensor_position, wrap180, wrap360)
 
 from .corrector_math import (OdoState, interpolate_state, line_axis_for_heading, line_fix, nearest_axis_heading,
-                             nearest_gridline, sensor_position, turn_about, turn_all_about)
+                             nearest_gridline, turn_about, turn_all_about)
 
 
 @dataclass(frozen=True)
@@ -238,7 +238,7 @@ class TwoSensorCorrector(OdometryCorrector):
     def _near_other_line(self, at: OdoState, side: str, axis_heading: float) -> bool:
         """Is the sensor near a gridline parallel to the motion (so near a crossing)?"""
         g = self.robot.geometry
-        sx, sy = sensor_position(at.x, at.y, at.h, g.colour_behind_cm, g.colour_separation_cm, side)
+        sx, sy = colour_sensor_position(at.x, at.y, at.h, g.colour_behind_cm, g.colour_separation_cm, side)
         # driving north/south crosses y lines; the parallel lines are x = k*T, and vice versa
         k = 0 if line_axis_for_heading(axis_heading) == "y" else 1
         coord = (sx, sy)[k]
@@ -262,8 +262,8 @@ class TwoSensorCorrector(OdometryCorrector):
         k = 0 if axis == "x" else 1
         lines = []
         for hit in (first, second):
-            sx, sy = sensor_position(hit.state.x, hit.state.y, hit.state.h, g.colour_behind_cm,
-                                     g.colour_separation_cm, hit.side)
+            sx, sy = colour_sensor_position(hit.state.x, hit.state.y, hit.state.h, g.colour_behind_cm,
+                                            g.colour_separation_cm, hit.side)
             coord = (sx, sy)[k]
             lines.append((coord, nearest_gridline(coord, TILE_CM, int(sizes[k]))))
         if lines[0][1] != lines[1][1] or any(abs(c - ln) > s["max_line_offset_cm"] for c, ln in lines):

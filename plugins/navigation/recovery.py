@@ -16,7 +16,7 @@ from __future__ import annotations
 import math
 from typing import Optional
 
-from executive import LocalizationError, Pose, advance, wrap180
+from executive import LocalizationError, Pose, advance, centre_across_line, colour_sensor_position, wrap180
 
 
 
@@ -90,15 +90,6 @@ def line_heading(ds_cm: float, separation_cm: float, theta_est_deg: float, line_
         return math.degrees(math.atan2(separation_cm * sgn, ds_cm * sgn)) % 360.0
     sgn = 1.0 if math.cos(t) >= 0.0 else -1.0
     return math.degrees(math.atan2(-ds_cm * sgn, separation_cm * sgn)) % 360.0
-
-
-def centre_on_line(line_cm: float, theta_deg: float, behind_cm: float, separation_cm: float,
-                   line_axis: str) -> float:
-    """The robot centre's x (line x = line_cm) or y (y = line_cm) when its left sensor is on the line."""
-    t = math.radians(theta_deg)
-    if line_axis == "x":
-        return line_cm + behind_cm * math.sin(t) + separation_cm / 2.0 * math.cos(t)
-    return line_cm + behind_cm * math.cos(t) - separation_cm / 2.0 * math.sin(t)
 
 
 def same_line(left: list[float], right: list[float], separation_cm: float) -> Optional[tuple[float, float]]:
@@ -247,10 +238,10 @@ class Recovery:
         s_left, s_right = pair
         theta = line_heading(s_right - s_left, g.colour_separation_cm, start.theta_deg, axis)
         # which line: the one nearest where the estimate put the left sensor
-        est = advance(*advance(start.x_cm, start.y_cm, start.theta_deg, -s_left - g.colour_behind_cm),
-                      start.theta_deg - 90.0, g.colour_separation_cm / 2.0)
+        est = colour_sensor_position(*advance(start.x_cm, start.y_cm, start.theta_deg, -s_left), start.theta_deg,
+                                     g.colour_behind_cm, g.colour_separation_cm, "left")
         line = round((est[0] if axis == "x" else est[1]) / self.tile_cm) * self.tile_cm
-        centre = centre_on_line(line, theta, g.colour_behind_cm, g.colour_separation_cm, axis)
+        centre = centre_across_line(line, axis, theta, g.colour_behind_cm, g.colour_separation_cm, "left")
         now = robot.pose
         back = start.distance_to(now) - s_left          # travelled since the left crossing
         t = math.radians(theta)

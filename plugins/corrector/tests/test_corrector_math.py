@@ -3,8 +3,8 @@ import random
 
 import pytest
 
-from executive import TILE_CM, wrap180
-from plugins.corrector.corrector_math import (LineFix, coordinate_across_line, heading_error_deg,
+from executive import TILE_CM, centre_across_line, wrap180
+from plugins.corrector.corrector_math import (LineFix, heading_error_deg,
                                               line_axis_for_heading, line_fix, nearest_axis_heading,
                                               nearest_gridline)
 
@@ -67,19 +67,6 @@ def test_heading_error_bad_input():
         heading_error_deg(1.0, 10.0, "middle")
 
 
-def test_coordinate_across_line_hand_cases():
-    # facing north, horizontal line y = 100, right sensor 5 behind and 5 right
-    assert coordinate_across_line(100.0, "y", 0.0, 5.0, 10.0, "right") == pytest.approx(105.0)
-    # facing east, vertical line x = 60, left sensor (5 behind, 5 to the north)
-    assert coordinate_across_line(60.0, "x", 90.0, 5.0, 10.0, "left") == pytest.approx(65.0)
-    # facing south: the sensors behind are north of the centre
-    assert coordinate_across_line(30.0, "y", 180.0, 4.0, 10.0, "left") == pytest.approx(26.0)
-    with pytest.raises(ValueError):
-        coordinate_across_line(0.0, "z", 0.0, 1.0, 1.0, "left")
-    with pytest.raises(ValueError):
-        coordinate_across_line(0.0, "x", 0.0, 1.0, 1.0, "centre")
-
-
 def test_nearest_gridline():
     assert nearest_gridline(40.0, TILE_CM, 8) == pytest.approx(TILE_CM)
     assert nearest_gridline(50.0, TILE_CM, 8) == pytest.approx(2 * TILE_CM)
@@ -127,7 +114,7 @@ def test_recovers_heading_and_coordinate(nominal, forward):
         eps_got = heading_error_deg(s, sep, first)
         assert eps_got == pytest.approx(eps, abs=1e-7)
         second = "right" if first == "left" else "left"
-        coord = coordinate_across_line(line, axis, nominal + eps_got, behind, sep, second)
+        coord = centre_across_line(line, axis, nominal + eps_got, behind, sep, second)
         assert coord == pytest.approx(cx if k == 0 else cy, abs=1e-7)
 
         # the combined helper, from a rough heading estimate

@@ -4,8 +4,8 @@ from types import SimpleNamespace
 
 import pytest
 
-from executive import Geometry, LineCrossing, Pose, SensorFrame, wrap180
-from plugins.corrector.corrector_math import OdoState, interpolate_state, sensor_position, turn_about
+from executive import Geometry, LineCrossing, Pose, SensorFrame, colour_sensor_position, wrap180
+from plugins.corrector.corrector_math import OdoState, interpolate_state, turn_about
 from plugins.corrector.odometry_corrector import TwoSensorCorrector
 
 T = 30.48
@@ -15,13 +15,6 @@ def test_turn_about_by_hand():
     # a quarter turn clockwise about the origin takes north (0, 1) to east (1, 0)
     assert turn_about(0.0, 1.0, 0.0, 0.0, 90.0) == pytest.approx((1.0, 0.0))
     assert turn_about(3.0, 2.0, 2.0, 2.0, 180.0) == pytest.approx((1.0, 2.0))
-
-
-def test_sensor_position_by_hand():
-    assert sensor_position(10.0, 20.0, 0.0, 5.0, 12.0, "left") == pytest.approx((4.0, 15.0))
-    assert sensor_position(10.0, 20.0, 0.0, 5.0, 12.0, "right") == pytest.approx((16.0, 15.0))
-    # facing east: behind is west, the left side is north
-    assert sensor_position(10.0, 20.0, 90.0, 5.0, 12.0, "left") == pytest.approx((5.0, 26.0))
 
 
 def test_interpolate_state():
@@ -74,7 +67,7 @@ def drive_north(true_heading, est_start, speed=15.0, dt=0.02, seconds=3.0, **set
     # time at which each sensor's y reaches T: sensor y = ty0 + v t cos(th) + offset_y
     pending = {}
     for side in ("left", "right"):
-        sx, sy = sensor_position(tx0, ty0, true_heading, g.colour_behind_cm, g.colour_separation_cm, side)
+        sx, sy = colour_sensor_position(tx0, ty0, true_heading, g.colour_behind_cm, g.colour_separation_cm, side)
         t_c = (T - sy) / (speed * math.cos(th))
         half = 0.5 / (speed * math.cos(th))
         pending[side] = LineCrossing(t_c - half, t_c + half, 17.0)

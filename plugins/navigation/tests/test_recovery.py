@@ -3,8 +3,8 @@ import math
 
 import pytest
 
-from executive import Pose
-from plugins.navigation.recovery import (WallCheck, centre_on_line, corrected, line_heading, same_line,
+from executive import Pose, centre_across_line
+from plugins.navigation.recovery import (WallCheck, corrected, line_heading, same_line,
                                          wall_range_cm)
 from plugins.navigation.tests.conftest import events
 
@@ -57,7 +57,7 @@ def test_line_heading_and_position_recover_the_true_pose(theta, axis, line):
     # the centre's coordinate when the left sensor is on the line
     t = math.radians(theta)
     centre = (150.0 - s_left * math.sin(t), 75.0 - s_left * math.cos(t))
-    assert centre_on_line(line, theta, 5.0, 12.0, axis) == pytest.approx(centre[0 if axis == "x" else 1])
+    assert centre_across_line(line, axis, theta, 5.0, 12.0, "left") == pytest.approx(centre[0 if axis == "x" else 1])
 
 
 def test_same_line_pairs_crossings_of_one_line():
