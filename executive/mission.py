@@ -562,9 +562,13 @@ def _check_refs(loader: _Loader, blackboard: dict, known: set) -> None:
 
 
 def _check_bounded(loader: _Loader, blackboard: dict) -> None:
-    """Points with a `within` bound lie inside the field size the blackboard gives."""
+    """Points with a `within` bound lie inside the field size the blackboard gives (a size its
+    entry refuses is reported there, once, and bounds nothing)."""
     for w, port, value, type_ in loader.bounded:
         bound = blackboard.get(port.within)
+        entry = loader.registry.entries.get(port.within)
+        if entry is not None and entry.problem(bound):
+            continue
         if isinstance(value, Ref):
             value = blackboard.get(value.key)
             try:

@@ -61,3 +61,15 @@ def test_bad_zones_are_refused_saying_which(value, needle):
     with pytest.raises(ValueError) as err:
         parse_zones(value)
     assert needle in str(err.value)
+
+
+@pytest.mark.parametrize("size", ["[-3, 12]", "[1e30, 12]", "twelve"])
+def test_a_refused_field_size_bounds_no_point(tmp_path, capsys, size):
+    """The size is reported once, at the size: not again at every point it would have bounded."""
+    from executive.cli import main
+
+    path = tmp_path / "m.yaml"
+    path.write_text(f"mission: t\nblackboard:\n  field_size: {size}\nroot:\n  go_to: {{target: [2, 2]}}\n")
+    assert main(["validate", "-q", str(path)]) == 2
+    lines = capsys.readouterr().err.splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"{path}:3:15: field_size"), lines
