@@ -23,12 +23,14 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from executive import FIELD_SIZE_KEY
+
 from .params import INT_LIMIT, PARAM_ID_RE, ParamError, ParamSpec, map_params
 
 # blackboard key -> parameter ids of the map information (map_params)
 STANDARD_KEYS = {
     "start_corner": ("START_CORNER",),
-    "field_size": ("FIELD_X", "FIELD_Y"),
+    FIELD_SIZE_KEY: ("FIELD_X", "FIELD_Y"),
     "launch_point": ("LAUNCH_X", "LAUNCH_Y"),
     "target": ("TARGET_X", "TARGET_Y"),
     "balls": ("BALLS",),
@@ -91,7 +93,7 @@ def bind_blackboard(values: dict, link_loss: str = "continue"):
     Returns (specs, bindings, skipped): bindings only for keys in values;
     skipped lists (key, why) for keys that cannot be parameters.
     """
-    field = values.get("field_size")
+    field = values.get(FIELD_SIZE_KEY)
     field_tiles = tuple(int(v) for v in field) if is_point(field) else (8, 8)
     balls = values.get("balls")
     standard = {s.name: s for s in map_params(field_tiles, int(balls) if _kind(balls) == "int" else 3)}

@@ -14,6 +14,8 @@ import struct
 from dataclasses import dataclass
 from typing import Iterable
 
+from executive import MAX_FIELD_TILES
+
 PARAM_ID_RE = re.compile(r"^[A-Z][A-Z0-9_]{0,15}$")   # MAVLink ids: <= 16 chars
 INT_LIMIT = 2 ** 24          # every integer up to this is exact in a float32
 INT_TOLERANCE = 1e-4         # how far from a whole number an int set may be
@@ -154,12 +156,12 @@ def map_params(field_tiles: tuple[int, int] = (8, 8), balls: int = 3) -> list[Pa
     return [
         ParamSpec("START_CORNER", "int", 0, 0, 3,
                   "start corner: 0 lower-left, 1 lower-right, 2 upper-right, 3 upper-left"),
-        ParamSpec("FIELD_X", "int", fx, 1, 64, "field width (east-west)", "tiles"),
-        ParamSpec("FIELD_Y", "int", fy, 1, 64, "field height (north-south)", "tiles"),
-        ParamSpec("LAUNCH_X", "float", fx / 2.0, 0, 64, "launch point x", "tiles"),
-        ParamSpec("LAUNCH_Y", "float", fy / 2.0, 0, 64, "launch point y", "tiles"),
-        ParamSpec("TARGET_X", "float", fx / 2.0, 0, 64, "target x", "tiles"),
-        ParamSpec("TARGET_Y", "float", float(fy), 0, 64, "target y", "tiles"),
+        ParamSpec("FIELD_X", "int", fx, 1, MAX_FIELD_TILES, "field width (east-west)", "tiles"),
+        ParamSpec("FIELD_Y", "int", fy, 1, MAX_FIELD_TILES, "field height (north-south)", "tiles"),
+        ParamSpec("LAUNCH_X", "float", fx / 2.0, 0, MAX_FIELD_TILES, "launch point x", "tiles"),
+        ParamSpec("LAUNCH_Y", "float", fy / 2.0, 0, MAX_FIELD_TILES, "launch point y", "tiles"),
+        ParamSpec("TARGET_X", "float", fx / 2.0, 0, MAX_FIELD_TILES, "target x", "tiles"),
+        ParamSpec("TARGET_Y", "float", float(fy), 0, MAX_FIELD_TILES, "target y", "tiles"),
         ParamSpec("BALLS", "int", balls, 0, 20, "balls to fire at the target"),
         ParamSpec("LINK_LOSS", "int", 1, 0, 2,
                   "on ground-station link loss: 0 carry on, 1 pause until it is back, 2 stop"),
