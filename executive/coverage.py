@@ -27,10 +27,22 @@ class CoverageVisitor(py_trees.visitors.VisitorBase):
     def __init__(self, root, now: Callable[[], float]):
         super().__init__(full=False)
         self.nodes = list(root.iterate())  # the trace's start-line order
-        self.counts: list[list] = [[0, 0, 0, 0, None, None] for _ in self.nodes]
-        self._row = {id(node): row for node, row in zip(self.nodes, self.counts)}
+        self._counts: list[list] = [[0, 0, 0, 0, None, None] for _ in self.nodes]
+        self._row = {id(node): row for node, row in zip(self.nodes, self._counts)}
         self._now = now
         self._t = 0.0
+        # Most ticks of a run traverse the same nodes with the same statuses as the tick before
+        # (a long drive: the same branch RUNNING). Such a run of ticks is kept as one pattern
+        # and how often it came, and added to the rows when a different tick ends it.
+        self._pattern: list = []
+        self._repeats = 0
+        self._pattern_first = self._pattern_last = 0.0
+
+    @property
+    def counts(self) -> list[list]:
+        """Per node, in the start line's order: [ticks, successes, failures, running, first_t, last_t]."""
+        self._flush()
+        return self._counts
 
     def initialise(self) -> None:
         self._t = self._now()  # the tick's time, read once (this runs for every node ticked)
@@ -39,22 +51,34 @@ class CoverageVisitor(py_trees.visitors.VisitorBase):
         self.count((behaviour,))
 
     def count(self, ticked) -> None:
-        """run() for each node `ticked` yields (a tick: `count(root.tick())`), in one loop:
-        the status each node has when the tick yields it."""
-        rows, t = self._row, self._t
-        for node in ticked:
+        """run() for each node `ticked` yields (a tick: `count(root.tick())`): the status each
+        node has when the tick yields it."""
+        seen = [(node, node.status) for node in ticked]
+        if seen == self._pattern:
+            self._repeats += 1
+        else:
+            self._flush()
+            self._pattern, self._repeats, self._pattern_first = seen, 1, self._t
+        self._pattern_last = self._t
+
+    def _flush(self) -> None:
+        """Add the pending pattern's ticks to the rows."""
+        rows, n = self._row, self._repeats
+        if not n:
+            return
+        for node, status in self._pattern:
             row = rows[id(node)]
-            row[_TICKS] += 1
-            status = node.status
+            row[_TICKS] += n
             if status is _RUNNING_STATUS:
-                row[_RUNNING] += 1
+                row[_RUNNING] += n
             elif status is _SUCCESS_STATUS:
-                row[_SUCCESS] += 1
+                row[_SUCCESS] += n
             elif status is _FAILURE_STATUS:
-                row[_FAILURE] += 1
+                row[_FAILURE] += n
             if row[_FIRST] is None:
-                row[_FIRST] = t
-            row[_LAST] = t
+                row[_FIRST] = self._pattern_first
+            row[_LAST] = self._pattern_last
+        self._pattern, self._repeats = [], 0
 
     def report(self) -> list[dict]:
         """Per node, in the start line's order: name and the counts."""

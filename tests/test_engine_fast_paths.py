@@ -166,31 +166,42 @@ def _old_run(rows, node, t) -> None:
     row[5] = t
 
 
-def test_coverage_count_is_run_per_node():
+@pytest.mark.parametrize("repeating", [False, True], ids=["every tick new", "runs of the same tick"])
+def test_coverage_count_is_run_per_node(repeating):
+    """count() (which keeps a run of identical ticks as one pattern) gives the rows the old
+    per-node run() gave, whenever they are read."""
     rng = random.Random(3)
     nodes = [_Node(f"n{i}") for i in range(8)]
     now = SimClock()
     visitor = CoverageVisitor(_Tree(nodes), now.now)
     rows = {id(n): [0, 0, 0, 0, None, None] for n in nodes}
+    # three ticks the tree can make (nodes and the status each has when yielded)
+    shapes = [[(n, rng.choice(list(Status))) for n in rng.sample(nodes, rng.randrange(1, len(nodes)))]
+              for _ in range(3)]
 
-    for _ in range(300):
+    for i in range(300):
         now.advance(0.04)
         visitor.initialise()
-        chosen = rng.sample(nodes, rng.randrange(len(nodes)))
+        if repeating:
+            shape = shapes[(i // rng.randint(1, 12)) % 3]
+        else:
+            shape = [(n, rng.choice(list(Status))) for n in rng.sample(nodes, rng.randrange(len(nodes)))]
         seen = []
 
         def ticked():  # a tick yields each node with the status it has then
-            for node in chosen:
-                node.status = rng.choice(list(Status))
+            for node, status in shape:
+                node.status = status
                 seen.append((node, node.status))
                 yield node
         visitor.count(ticked())
         for node, status in seen:
             node.status = status
             _old_run(rows, node, now.now())
-        if rng.random() < 0.3 and nodes[0] in chosen:
+        if rng.random() < 0.3 and any(n is nodes[0] for n, _ in shape):
             visitor.run(nodes[0])   # run() counts as count() does
             _old_run(rows, nodes[0], now.now())
+        if i % 97 == 0:   # read half-way: what is pending is counted, and counting goes on
+            assert visitor.counts == [rows[id(n)] for n in nodes]
     assert visitor.counts == [rows[id(n)] for n in nodes]
 
 
