@@ -520,8 +520,11 @@ class World:
             self._us_value = int(m.us_max_cm)      # the echo was missed
             return self._us_value
         d = self.ultrasonic_true_cm()
-        reading = round(d + m.us_sigma_cm * self._us_draws.normal()) if d < m.us_max_cm else m.us_max_cm
-        self._us_value = int(min(max(reading, m.us_min_cm), m.us_max_cm))
+        lo, hi = m.us_min_cm, m.us_max_cm
+        reading = round(d + m.us_sigma_cm * self._us_draws.normal()) if d < hi else hi
+        # min(max(reading, lo), hi) by comparisons: the calls cost as much as the rest of the sample
+        reading = lo if lo > reading else reading
+        self._us_value = int(hi if hi < reading else reading)
         return self._us_value
 
     def ultrasonic_true_cm(self) -> float:
@@ -556,8 +559,11 @@ class World:
             draw = self._colour_draws.normal
             floor, span, sigma = m.colour_floor, m.colour_line - m.colour_floor, m.colour_sigma
             fl, fr = self.line_fractions()
-            self._colour_value = [float(min(max(round(floor + span * fl + sigma * draw()), 0), 100)),
-                                  float(min(max(round(floor + span * fr + sigma * draw()), 0), 100))]
+            left = round(floor + span * fl + sigma * draw())
+            right = round(floor + span * fr + sigma * draw())
+            # clamped to 0..100 by comparisons: min(max()) cost as much as the rest of the sample
+            self._colour_value = [float(left if 0 <= left <= 100 else 0 if left < 0 else 100),
+                                  float(right if 0 <= right <= 100 else 0 if right < 0 else 100)]
         return self._colour_value
 
     def colour_sensor_positions(self) -> list[tuple[float, float]]:

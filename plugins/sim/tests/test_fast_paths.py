@@ -107,3 +107,62 @@ def test_a_ray_that_misses_does_not_change_the_nearest_hit():
     assert hit == w._rays.nearest((sx, sy), [(sx + 10.0, sy), (sx + 256.0, sy), (sx, sy + 5.0)])
     assert hit == w._rays.nearest((sx, sy), [(sx + 256.0, sy), (sx + 10.0, sy)]) == pytest.approx(177.76 / 256.0)
     assert w._rays.nearest((sx, sy), [(sx + 10.0, sy + 1.0), (sx + 5.0, sy)]) == 1.0   # nothing within 10 cm
+
+
+def test_the_colour_readings_are_clamped_as_min_max_would_clamp_them():
+    """colours() clamps each rounded reading to 0..100 with a comparison: the same floats as
+    float(min(max(round(...), 0), 100)), on readings noisy enough to pass both ends."""
+    w = world(seed=3, colour_sigma=80.0)
+    draws, normal = [], w._colour_draws.normal
+
+    def recorded():
+        draws.append(normal())
+        return draws[-1]
+    w._colour_draws.normal = recorded
+    m = w.model
+    floor, span = m.colour_floor, m.colour_line - m.colour_floor
+    seen = set()
+    drive(w, 400.0, 380.0)
+    for _ in range(600):
+        w.step(m.colour_period_s)
+        del draws[:]
+        got = w.colours()
+        fractions = w.line_fractions()
+        assert len(draws) == 2
+        want = [float(min(max(round(floor + span * f + m.colour_sigma * d), 0), 100))
+                for f, d in zip(fractions, draws)]
+        assert got == want and all(type(v) is float for v in got)
+        seen.update(got)
+    assert {0.0, 100.0} <= seen and len(seen) > 50
+
+
+@pytest.mark.parametrize("us_min_cm", [3.0, 300.0])   # (a minimum above the maximum is accepted)
+def test_the_ultrasonic_readings_are_clamped_as_min_max_would_clamp_them(us_min_cm):
+    """ultrasonic_cm() clamps each reading to [us_min_cm, us_max_cm] with comparisons: the same
+    ints as int(min(max(reading, us_min_cm), us_max_cm)), on readings noisy enough to pass both ends."""
+    w = world(seed=4, us_sigma_cm=150.0, us_min_cm=us_min_cm)
+    m, draws = w.model, []
+    for name in ("normal", "uniform"):
+        def recorded(draw=getattr(w._us_draws, name), name=name):
+            draws.append((name, draw()))
+            return draws[-1][1]
+        setattr(w._us_draws, name, recorded)
+    seen = set()
+    drive(w, 200.0, -200.0)   # turning on the spot: walls near and far
+    for _ in range(800):
+        w.step(m.us_period_s)
+        del draws[:]
+        got = w.ultrasonic_cm()
+        d = dict(draws)
+        if d["uniform"] >= m.us_valid_fraction:
+            want = int(m.us_max_cm)
+        else:
+            true = w.ultrasonic_true_cm()
+            reading = round(true + m.us_sigma_cm * d["normal"]) if true < m.us_max_cm else m.us_max_cm
+            want = int(min(max(reading, m.us_min_cm), m.us_max_cm))
+        assert got == want and type(got) is int
+        seen.add(got)
+    if us_min_cm < m.us_max_cm:
+        assert {int(m.us_min_cm), int(m.us_max_cm)} <= seen and len(seen) > 50
+    else:
+        assert seen == {int(m.us_max_cm)}
