@@ -25,8 +25,10 @@ from .errors import OutputError
 VERSION = 4  # 2: `feedback` in tick lines, each node's type and params, `errors` in the end line; 3: `coverage` in the end line;
 # 4: `success`, `objectives` and `time_limit` in the end line
 _MISSING = object()
-# a tick line with both poses and nothing else changed (most ticks), up to its "us"
-_POSES_TICK = '{"type":"tick","tick":%d,"t":%r,"est":[%.4f,%.4f,%.4f],"true":[%.4f,%.4f,%.4f]'
+# a tick line with both poses and nothing else changed (most ticks), without and with its "us",
+# formatted straight to bytes (%a of a number is its repr): one format call and no encode
+_POSES_TICK = b'{"type":"tick","tick":%d,"t":%a,"est":[%.4f,%.4f,%.4f],"true":[%.4f,%.4f,%.4f]'
+_POSES_TICK_END, _POSES_TICK_US = _POSES_TICK + b'}\n', _POSES_TICK + b',"us":%a}\n'
 
 
 def _jsonable(value: Any) -> Any:
@@ -113,13 +115,12 @@ class Trace:
         if self.stream is None:
             return
         if not (nodes or feedback or bb) and est is not None and true is not None:  # most ticks: one format
-            line = _POSES_TICK % (tick, round(t, 6), *est, *true)
-            if us is not None:
-                line += ',"us":%s}\n' % (repr(round(us, 2)) if math.isfinite(us) else '"%s"' % us)
-            else:
-                line += "}\n"
-            self._put(line.encode("utf-8"))
-            return
+            if us is None:
+                self._put(_POSES_TICK_END % (tick, round(t, 6), *est, *true))
+                return
+            if math.isfinite(us):   # (an inf or nan "us" is written as a string, below)
+                self._put(_POSES_TICK_US % (tick, round(t, 6), *est, *true, round(us, 2)))
+                return
         parts = ['{"type":"tick","tick":%d,"t":%r' % (tick, round(t, 6))]
         if nodes:
             parts += [',"nodes":', _strings(nodes, encode_basestring_ascii)]

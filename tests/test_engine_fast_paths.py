@@ -133,7 +133,8 @@ def test_the_poses_only_tick_line_is_the_general_one():
         t = rng.choice([0.0, rng.uniform(0, 900), round(rng.uniform(0, 900), 2), 1e-7])
         est = tuple(rng.uniform(-1e4, 1e4) for _ in range(3))
         true = tuple(rng.choice([rng.uniform(-500, 500), -0.0, 1e-9, 0.00005]) for _ in range(3))
-        us = rng.choice([None, rng.uniform(0, 255), math.inf, math.nan, 255.0])
+        # a float as the drivers give it, or an int, inf or nan (a fault's or a replay's)
+        us = rng.choice([None, rng.uniform(0, 255), math.inf, -math.inf, math.nan, 255.0, rng.randint(0, 255)])
         trace.write_tick(i, t, {}, {}, {}, est, true, us)
         assert sink.data.decode() == _old_write_tick(i, t, est, true, us)
 
