@@ -20,15 +20,23 @@ def test_a_windowed_signal_gives_what_the_chain_of_its_stages_gives(mode, reduce
         sig = WindowedSignal(mode, size, reducer, offset, scale)
         window = MovingWindowFilter(size, reducer) if mode == "moving" else BatchFilter(size, reducer)
         general = chain(OffsetCalibration(offset, scale), window)
-        for i in range(60):
-            # repeated values too (a sensor's reading often stays), ints as the drivers give them
-            raw = rng.choice([rng.uniform(0.0, 255.0), 255, 30, rng.randint(0, 100)])
-            out = general.push(float(raw))
-            assert sig.push(0.02 * i, raw) == (out is not None)
-            if out is not None:
-                assert sig.value == out   # exactly: the same floats
-        sig.reset()
-        assert sig.value is None and sig.count == 0
+        for round_ in range(2):   # and again after a reset: nothing of the first round is left
+            times, outputs = [], 0
+            for i in range(60):
+                # repeated values too (a sensor's reading often stays), ints as the drivers give them
+                raw = rng.choice([rng.uniform(0.0, 255.0), 255, 30, rng.randint(0, 100)])
+                out = general.push(float(raw))
+                times.append(0.02 * i + rng.uniform(0.0, 0.01))
+                assert sig.push(times[-1], raw) == (out is not None)
+                if out is not None:
+                    outputs += 1
+                    assert sig.value == out   # exactly: the same floats
+                    assert sig.t_value == sum(times[-size:]) / len(times[-size:])
+                    assert sig.count == outputs
+            assert outputs >= 60 // size
+            sig.reset()
+            general.reset()
+            assert sig.value is None and sig.t_value is None and sig.count == 0
 
 
 def test_crossings_since_gives_every_kept_crossing_after_the_serial():
