@@ -7,7 +7,6 @@ history, change tracking) apart from it.
 """
 from __future__ import annotations
 
-import copy
 import signal
 import time
 from dataclasses import asdict, dataclass, field
@@ -33,7 +32,7 @@ from .ports import Ref
 from .frame import MOTORS
 from .geometry import TILE_CM
 from .robot import Robot
-from .trace import VERSION as TRACE_VERSION, ChangeTracker, Trace
+from .trace import VERSION as TRACE_VERSION, ChangeTracker, Trace, kept_value, same_value
 
 
 @dataclass
@@ -624,27 +623,17 @@ class _GivenValues:
         storage = Blackboard.storage
         for k in self.keys:
             v = storage.get(k)
-            if not _same_value(v, self.after[k]):   # written between two ticks: from outside
+            if not same_value(self.after[k], v):   # written between two ticks: from outside
                 self.given[k] = v
 
     def _after(self, tree) -> None:
         storage, after = Blackboard.storage, self.after
         for k in self.keys:
             v = storage.get(k)
-            after[k] = v if v.__class__ in _ATOMIC else copy.deepcopy(v)   # what deepcopy gives for these
+            after[k] = kept_value(v)
 
     def values(self) -> dict:
         return {k.lstrip("/"): v for k, v in self.given.items() if v is not None}
-
-
-_ATOMIC = (int, float, str, bool, type(None))
-
-
-def _same_value(a, b) -> bool:
-    try:
-        return bool(a == b)
-    except Exception:  # arrays and odd objects: taken as changed
-        return False
 
 
 class _Signals:

@@ -149,6 +149,28 @@ def _strings(d: dict, quote) -> str:
                            for k, v in d.items()]) + "}"
 
 
+_ATOMIC = (int, float, str, bool, type(None))
+
+
+def kept_value(value: Any) -> Any:
+    """What a change tracker keeps of a blackboard value to compare a later one with: the value
+    itself when it cannot change in place (a number, a string), else a deep copy (a node may
+    change a list, a dict or an object in place)."""
+    return value if value.__class__ in _ATOMIC else copy.deepcopy(value)
+
+
+def same_value(kept: Any, value: Any) -> bool:
+    """Is `value` the value `kept` (from kept_value) was made of? An array is compared element
+    by element; a value whose == raises counts as changed."""
+    if kept is value:
+        return True
+    try:
+        equal = kept == value
+        return equal if equal.__class__ is bool else bool(equal.all())   # an array's == is one
+    except Exception:
+        return False
+
+
 class ChangeTracker:
     """Which node statuses, feedback messages and blackboard values changed since the last tick."""
 
@@ -180,8 +202,8 @@ class ChangeTracker:
 
     def bb_changes(self) -> dict:
         """{key: value} of the keys whose value changed since the last call (None: removed).
-        A list or dict is kept as a deep copy and compared by value (a node may change
-        one in place); anything else held as the same object is unchanged."""
+        Each value is kept as kept_value keeps it and compared by same_value, so one a node
+        changes in place is seen to change."""
         last = self.last_bb
         storage = self.storage
         try:  # most ticks: nothing changed, and one comparison in C says so (`is`, then ==, per key)
@@ -192,15 +214,9 @@ class ChangeTracker:
         out = {}
         for k, v in storage.items():
             p = last.get(k, _MISSING)
-            if p is v:   # not a list or dict (those are kept as copies): unchanged
+            if p is not _MISSING and same_value(p, v):
                 continue
-            if p is not _MISSING:
-                try:
-                    if p == v:
-                        continue
-                except Exception:  # arrays and odd objects: treat as changed
-                    pass
-            last[k] = copy.deepcopy(v) if isinstance(v, (list, dict)) else v
+            last[k] = kept_value(v)
             out[k.lstrip("/")] = v
         if len(last) != len(storage):   # every key of storage is in last now: some were removed
             for k in [k for k in last if k not in storage]:

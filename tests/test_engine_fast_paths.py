@@ -15,14 +15,14 @@ from py_trees.common import Status
 
 from executive.coverage import CoverageVisitor
 from executive.robot import MissingModule, Robot
-from executive.trace import ChangeTracker, Trace, dumps
+from executive.trace import ChangeTracker, Trace, dumps, kept_value, same_value
 from executive.clock import SimClock
 
-_MISSING = object()
 
 
-class _OldTracker:
-    """ChangeTracker.bb_changes as it was, before the whole-dict comparison and the inlined _same."""
+class _ReferenceTracker:
+    """ChangeTracker.bb_changes's rule written plainly, key by key (no whole-dict comparison):
+    each value kept as kept_value keeps it, compared by same_value."""
 
     def __init__(self, storage):
         self.storage, self.last_bb = storage, {}
@@ -30,25 +30,13 @@ class _OldTracker:
     def bb_changes(self) -> dict:
         out, last = {}, self.last_bb
         for k, v in self.storage.items():
-            p = last.get(k, _MISSING)
-            if p is v and v.__class__ not in (list, dict):
-                continue
-            if p is _MISSING or not _old_same(p, v):
-                last[k] = copy.deepcopy(v) if isinstance(v, (list, dict)) else v
+            if k not in last or not same_value(last[k], v):
+                last[k] = kept_value(v)
                 out[k.lstrip("/")] = v
         for k in [k for k in last if k not in self.storage]:
             del last[k]
             out[k.lstrip("/")] = None
         return out
-
-
-def _old_same(a, b) -> bool:
-    if a is b and not isinstance(a, (list, dict)):
-        return True
-    try:
-        return bool(a == b)
-    except Exception:
-        return False
 
 
 class _Root:
@@ -93,10 +81,10 @@ def _mutate(rng: random.Random, storage: dict) -> None:
 
 
 @pytest.mark.parametrize("seed", range(40))
-def test_bb_changes_as_before(seed):
+def test_bb_changes_as_the_plain_rule(seed):
     rng = random.Random(seed)
     storage_new, storage_old = {}, {}
-    new, old = ChangeTracker(_Root(), storage_new), _OldTracker(storage_old)
+    new, old = ChangeTracker(_Root(), storage_new), _ReferenceTracker(storage_old)
     for _ in range(60):
         _mutate(random.Random(rng.random()), storage_new)
         storage_old.clear()
@@ -217,3 +205,44 @@ def test_robot_pose_is_the_odometers_and_a_robot_without_one_says_so():
     bare = Robot(object(), {}, SimClock())
     with pytest.raises(MissingModule, match="no 'odometer' module"):
         bare.pose
+
+
+@pytest.mark.parametrize("make, change", [
+    (lambda: (1, [2]), lambda v: v[1].append(3)),         # a list inside a tuple
+    (lambda: {1, 2}, lambda v: v.add(3)),                  # a set
+    (lambda: _Box(1), lambda v: setattr(v, "n", 2)),       # an object with a value
+    (lambda: np.array([1, 2]), lambda v: v.__setitem__(0, 5)),   # an array, element by element
+], ids=["tuple of a list", "set", "object", "array"])
+def test_a_value_changed_in_place_is_a_change_to_both_trackers(make, change):
+    """The trace's tracker and the objectives' given values keep a value the same way
+    (trace.kept_value): anything that can change in place is kept as a copy."""
+    from executive.runtime import _GivenValues
+    from py_trees.blackboard import Blackboard
+
+    value = make()
+    storage = {"/k": value}
+    tracker = ChangeTracker(_Root(), storage)
+    assert tracker.bb_changes() == {"k": value}
+    assert tracker.bb_changes() == {}                     # unchanged
+    storage["/k"] = value = copy.deepcopy(value)
+    assert tracker.bb_changes() == {}                     # an equal copy is no change
+    change(value)
+    assert list(tracker.bb_changes()) == ["k"]
+
+    Blackboard.storage["/k"] = value = make()
+    given = _GivenValues(None, ["k"])
+    given._after(None)       # the tree's tick ended with this value
+    change(value)            # then something outside the tree changed it in place
+    given._before(None)
+    assert given.values()["k"] is value
+    del Blackboard.storage["/k"]
+
+
+class _Box:
+    def __init__(self, n):
+        self.n = n
+
+    def __eq__(self, other):
+        return isinstance(other, _Box) and other.n == self.n
+
+    __hash__ = None
