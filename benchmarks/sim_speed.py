@@ -232,7 +232,7 @@ def tree_floor(make, seed: int, ticks: int = 20000) -> float:
         runner = make(tmp, seed)
         runner._build()
         runner._start()   # the decorators take their clock in setup()
-        root, run = runner.root, runner.coverage.run
+        root, count = runner.root, runner.coverage.count
         for node in root.iterate():
             if not node.children:   # a leaf that does nothing and keeps running
                 node.update = lambda: py_trees.common.Status.RUNNING
@@ -240,9 +240,8 @@ def tree_floor(make, seed: int, ticks: int = 20000) -> float:
         best = math.inf
         for _ in range(3):
             t0 = time.perf_counter()
-            for _ in range(ticks):
-                for node in root.tick():
-                    run(node)
+            for _ in range(ticks):   # as the engine's loop counts coverage (runtime._tick_tree)
+                count(root.tick())
             best = min(best, time.perf_counter() - t0)
         runner._shutdown()
         runner._close()

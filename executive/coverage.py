@@ -48,7 +48,10 @@ class CoverageVisitor(py_trees.visitors.VisitorBase):
         self._t = self._now()  # the tick's time, read once (this runs for every node ticked)
 
     def run(self, behaviour) -> None:
-        self.count((behaviour,))
+        """One node (the general visitor path: several visitors), counted at once."""
+        if self._repeats:
+            self._flush()       # the pending ticks came first: they keep first_t and last_t in order
+        self._add(behaviour, behaviour.status, 1, self._t, self._t)
 
     def count(self, ticked) -> None:
         """run() for each node `ticked` yields (a tick: `count(root.tick())`): the status each
@@ -63,22 +66,25 @@ class CoverageVisitor(py_trees.visitors.VisitorBase):
 
     def _flush(self) -> None:
         """Add the pending pattern's ticks to the rows."""
-        rows, n = self._row, self._repeats
-        if not n:
-            return
-        for node, status in self._pattern:
-            row = rows[id(node)]
-            row[_TICKS] += n
-            if status is _RUNNING_STATUS:
-                row[_RUNNING] += n
-            elif status is _SUCCESS_STATUS:
-                row[_SUCCESS] += n
-            elif status is _FAILURE_STATUS:
-                row[_FAILURE] += n
-            if row[_FIRST] is None:
-                row[_FIRST] = self._pattern_first
-            row[_LAST] = self._pattern_last
-        self._pattern, self._repeats = [], 0
+        if self._repeats:
+            add, n, first, last = self._add, self._repeats, self._pattern_first, self._pattern_last
+            for node, status in self._pattern:
+                add(node, status, n, first, last)
+            self._pattern, self._repeats = [], 0
+
+    def _add(self, node, status, n: int, first: float, last: float) -> None:
+        """n ticks of `node` that returned `status`, the first at `first`, the last at `last`."""
+        row = self._row[id(node)]
+        row[_TICKS] += n
+        if status is _RUNNING_STATUS:
+            row[_RUNNING] += n
+        elif status is _SUCCESS_STATUS:
+            row[_SUCCESS] += n
+        elif status is _FAILURE_STATUS:
+            row[_FAILURE] += n
+        if row[_FIRST] is None:
+            row[_FIRST] = first
+        row[_LAST] = last
 
     def report(self) -> list[dict]:
         """Per node, in the start line's order: name and the counts."""
