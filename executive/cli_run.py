@@ -51,7 +51,7 @@ def _load_run_inputs(args, registry, need_sim: bool):
         extra["world_driver"] = tuple(world_driver)
     extra["faults"] = files.faults
     for item in getattr(args, "set", None) or []:
-        role, key, value = _parse_set(item, config)
+        role, key, value = _parse_set(item, config, registry)
         overrides.setdefault(role, {})[key] = value
     config = _link_options(args, registry, config, overrides, need_sim, instructions is not None)
     world = _hint_world(config, overrides, world_driver)
@@ -145,7 +145,7 @@ def _link_options(args, registry, config, overrides: dict, need_sim: bool, has_i
     return config
 
 
-def _parse_set(item: str, config):
+def _parse_set(item: str, config, registry):
     """--set ROLE.KEY=VALUE: one module setting for this run (VALUE is YAML)."""
     if "=" not in item or "." not in item.split("=", 1)[0]:
         raise IStallionError(f"--set {item}: write ROLE.SETTING=VALUE, e.g. --set driver.slip_sigma=0.01")
@@ -154,6 +154,12 @@ def _parse_set(item: str, config):
     if role not in config.modules:
         raise IStallionError(f"--set {item}: the robot config has no '{role}' module")
     ports = {p.name: p for p in config.modules[role].cls.SETTINGS}
+    if key == "use" and "use" not in ports:
+        others = ", ".join(sorted(registry.modules.get(role, {})))
+        raise IStallionError(f"--set {item}: --set changes a setting of the {role} the robot config chose "
+                             f"('{config.modules[role].use}'); to run another ({others}), give a robot config "
+                             f"that includes this one and sets it: include: {os.path.basename(config.path)}, "
+                             f"then modules: {{{role}: {{use: NAME}}}}")
     if key not in ports:
         raise IStallionError(f"--set {item}: {role} '{config.modules[role].use}' has no setting '{key}'"
                              f"{did_you_mean(key, ports)}")

@@ -3,6 +3,8 @@ import json
 import subprocess
 import sys
 
+import pytest
+
 from executive.cli import main
 
 
@@ -66,3 +68,16 @@ def test_set_override_errors(tmp_path, capsys):
     m.write_text("root: success\n")
     assert main(["sim", str(m), "--out", str(tmp_path / "o"), "--set", "driver.nope=1"]) == 2
     assert "has no setting 'nope'" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("command", ["sim", "sweep"])
+def test_set_use_says_how_to_choose_another_implementation(tmp_path, capsys, command):
+    """`--set ROLE.use=NAME` cannot swap a module: the line says what can, with the names there are."""
+    m = tmp_path / "m.yaml"
+    m.write_text("root: success\n")
+    args = [command, str(m), "--out", str(tmp_path / "o"), "--set", "obstacle_avoider.use=wall_follow"]
+    assert main(args + (["-n", "1"] if command == "sweep" else [])) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1, err
+    assert "('astar')" in err[0] and "astar, swap_axes, wall_follow" in err[0]
+    assert "include: sim.yaml, then modules: {obstacle_avoider: {use: NAME}}" in err[0]
