@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import shlex
@@ -22,7 +23,7 @@ def cmd_sweep(args, registry) -> int:
 
 
 def _sweep(args, registry, stop) -> int:
-    from .sweep import TrialSpec, internal_error, prepare_plot, prune_traces, run_sweep, summarize
+    from .sweep import TrialSpec, internal_error, prepare_plot, prune_traces, run_sweep, summarize, sweep_running_flag
 
     _check_numbers(args)
     _check_sets(args)
@@ -40,12 +41,15 @@ def _sweep(args, registry, stop) -> int:
     specs = [TrialSpec(os.path.abspath(args.mission), os.path.abspath(robot), args.seed + i, trial_overrides,
                        _abspath(field), trace_dir=os.path.abspath(out), keep_traces=args.keep_traces,
                        max_error_cm=args.max_error_cm, min_hits=args.min_hits,
-                       substitute=_abspath(args.substitute), faults=_abspath(args.faults)) for i in range(args.n)]
+                       substitute=_abspath(args.substitute), faults=_abspath(args.faults),
+                       running_flag=sweep_running_flag(os.path.abspath(out))) for i in range(args.n)]
     check_out(out)  # a folder that cannot take sweep.json: one line, exit 2, before any trial runs
     prune_traces(out, [])  # an older sweep's traces in this folder would be taken for this one's
     t0 = time.perf_counter()
     records: list = []
     bug = None
+    flag = specs[0].running_flag
+    open(flag, "w").close()
     try:
         # the picture's imports on the core the first idle worker frees, not after the last trial
         run_sweep(specs, args.jobs, scheduler=args.scheduler, progress=not args.quiet, records=records, stop=stop,
@@ -59,6 +63,9 @@ def _sweep(args, registry, stop) -> int:
         bug = exc
         if not stop.stop:
             stop.note(internal_error(exc))
+    finally:   # first: a trial a cluster still runs, or starts now, writes nothing from here on
+        with contextlib.suppress(FileNotFoundError):
+            os.remove(flag)
     prune_traces(out, records)  # what an interrupted trial left half-written
     s = summarize(mission.name, records, time.perf_counter() - t0, args.jobs, command)
     s.update(seed=args.seed, command=command, cwd=os.getcwd(), min_success=args.min_success,

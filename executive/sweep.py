@@ -47,6 +47,31 @@ class TrialSpec:
     # hits bound (None: the mission's, if it has one)
     max_error_cm: float | None = None
     min_hits: int | None = None
+    # a file that exists while the sweep runs (sweep_running_flag): a trial that finds it gone
+    # writes nothing (a cluster's worker can start or end a trial after an interrupted sweep left)
+    running_flag: str | None = None
+
+
+def sweep_running_flag(folder: str) -> str:
+    """The file in a sweep's folder that says it still runs."""
+    return os.path.join(folder, ".sweep-running")
+
+
+def _sweep_gone(spec: TrialSpec) -> bool:
+    return spec.running_flag is not None and not os.path.exists(spec.running_flag)
+
+
+def _trial_folder(spec: TrialSpec, trace: str | None) -> bool:
+    """Make the folder of the trial's trace, unless its sweep has ended: False then. Checked again
+    once the folder is made, as the sweep may have removed what trials left in between."""
+    if _sweep_gone(spec):
+        return False
+    if trace:
+        os.makedirs(os.path.dirname(trace), exist_ok=True)
+        if _sweep_gone(spec):
+            shutil.rmtree(os.path.dirname(trace), ignore_errors=True)
+            return False
+    return True
 
 
 # a trial whose estimate ends further than this from the truth fails, unless the mission says otherwise
@@ -67,8 +92,8 @@ def run_trial(spec: TrialSpec) -> dict:
     if spec.field:
         overrides["driver"]["field"] = spec.field
     trace = os.path.join(spec.trace_dir, trial_trace(spec.seed)) if spec.trace_dir else None
-    if trace:
-        os.makedirs(os.path.dirname(trace), exist_ok=True)
+    if not _trial_folder(spec, trace):
+        return {"seed": spec.seed, "success": False, "reason": "the sweep had ended", "not_run": True}
     t0 = time.perf_counter()
     runner = Runner(mission, config, trace_path=trace, overrides=overrides, seed=spec.seed, faults=faults)
     result = runner.run()

@@ -284,3 +284,34 @@ def test_a_sigterm_that_comes_in_a_finalizer_still_stops_a_workers_trial(monkeyp
     records = run_sweep([TrialSpec(MISSION, ROBOT, seed, {}) for seed in (1, 2)], 2, progress=False)
     assert time.monotonic() - t0 < 4
     assert records == [{"seed": 2}]  # trial 1 was stopped (a worker told so leaves)
+
+
+def test_a_trial_started_after_its_sweep_ended_writes_nothing(tmp_path):
+    """A cluster's worker may start a cancelled trial after the interrupted sweep left: it finds
+    the sweep's running flag gone and writes nothing into the sweep's folder."""
+    from executive.sweep import TrialSpec, run_trial, sweep_running_flag
+
+    spec = TrialSpec(MISSION, ROBOT, 4, {}, trace_dir=str(tmp_path), running_flag=sweep_running_flag(str(tmp_path)))
+    rec = run_trial(spec)
+    assert rec["not_run"] and not rec["success"]
+    assert os.listdir(tmp_path) == []
+
+
+def test_a_trial_whose_sweep_ends_while_it_makes_its_folder_removes_it(tmp_path, monkeypatch):
+    """The sweep removes its flag, then what trials left; a trial that made its folder in between
+    sees the flag gone and removes the folder itself."""
+    import executive.sweep as sweep
+
+    flag = sweep.sweep_running_flag(str(tmp_path))
+    open(flag, "w").close()
+    made = os.makedirs
+
+    def makedirs_as_the_sweep_ends(path, *args, **kwargs):
+        made(path, *args, **kwargs)
+        if str(path).startswith(str(tmp_path / "trials")) and os.path.exists(flag):
+            os.remove(flag)
+
+    monkeypatch.setattr(sweep.os, "makedirs", makedirs_as_the_sweep_ends)
+    rec = sweep.run_trial(sweep.TrialSpec(MISSION, ROBOT, 4, {}, trace_dir=str(tmp_path), running_flag=flag))
+    assert rec["not_run"]
+    assert os.listdir(tmp_path / "trials") == []
