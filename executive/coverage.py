@@ -49,8 +49,7 @@ class CoverageVisitor(py_trees.visitors.VisitorBase):
 
     def run(self, behaviour) -> None:
         """One node (the general visitor path: several visitors), counted at once."""
-        if self._repeats:
-            self._flush()       # the pending ticks came first: they keep first_t and last_t in order
+        self._flush()       # the pending ticks came first: they keep first_t and last_t in order
         self._add(behaviour, behaviour.status, 1, self._t, self._t)
 
     def count(self, ticked) -> None:

@@ -629,8 +629,7 @@ class _GivenValues:
     def _after(self, tree) -> None:
         storage, after = Blackboard.storage, self.after
         for k in self.keys:
-            v = storage.get(k)
-            after[k] = kept_value(v)
+            after[k] = kept_value(storage.get(k))
 
     def values(self) -> dict:
         return {k.lstrip("/"): v for k, v in self.given.items() if v is not None}
