@@ -84,6 +84,9 @@ def run_trial(spec: TrialSpec) -> dict:
     from .objectives import judge, verdict, with_defaults
     from .runtime import Runner
 
+    trace = os.path.join(spec.trace_dir, trial_trace(spec.seed)) if spec.trace_dir else None
+    if not _trial_folder(spec, trace):   # before any file is read: the sweep it belonged to is gone
+        return {"seed": spec.seed, "success": False, "reason": "the sweep had ended", "not_run": True}
     mission, config, faults = _loaded(spec)
     objectives = with_defaults(mission.objectives, pose_error_cm=spec.max_error_cm,
                                default_pose_error_cm=DEFAULT_MAX_ERROR_CM, min_hits=spec.min_hits)
@@ -91,9 +94,6 @@ def run_trial(spec: TrialSpec) -> dict:
     overrides.setdefault("driver", {})["seed"] = spec.seed
     if spec.field:
         overrides["driver"]["field"] = spec.field
-    trace = os.path.join(spec.trace_dir, trial_trace(spec.seed)) if spec.trace_dir else None
-    if not _trial_folder(spec, trace):
-        return {"seed": spec.seed, "success": False, "reason": "the sweep had ended", "not_run": True}
     t0 = time.perf_counter()
     runner = Runner(mission, config, trace_path=trace, overrides=overrides, seed=spec.seed, faults=faults)
     result = runner.run()
@@ -737,12 +737,9 @@ def prepare_plot() -> None:
 
 
 def plot_sweep(s: dict, path: str) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     fig = sweep_figure(s)
+    import matplotlib.pyplot as plt   # (sweep_figure imported it)
+
     fig.savefig(path, dpi=90)
     plt.close(fig)
 
@@ -750,9 +747,7 @@ def plot_sweep(s: dict, path: str) -> None:
 def sweep_figure(s: dict):
     """The sweep's picture: the position and heading error distributions, and the true
     end poses on the field (drawn from each record's plain `layout`)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
+    prepare_plot()
     import matplotlib.pyplot as plt
 
     recs = s["records"]
