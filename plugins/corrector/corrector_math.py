@@ -127,18 +127,17 @@ def interpolate_state(states: list[OdoState], times: list[float], t: float) -> O
 
 def turn_about(px: float, py: float, cx: float, cy: float, dtheta_deg: float) -> tuple[float, float]:
     """Point (px, py) turned by dtheta (clockwise positive, as headings) about (cx, cy)."""
-    a = math.radians(dtheta_deg)
-    dx, dy = px - cx, py - cy
-    # a heading turned clockwise by a: (sin t, cos t) -> (sin(t+a), cos(t+a))
-    return cx + dx * math.cos(a) + dy * math.sin(a), cy - dx * math.sin(a) + dy * math.cos(a)
+    return turn_all_about(((px, py),), cx, cy, dtheta_deg)[0]
 
 
 def turn_all_about(points, cx: float, cy: float, dtheta_deg: float) -> list[tuple[float, float]]:
-    """turn_about for many points: the same floats, the angle's cosine and sine taken once."""
+    """Points turned by dtheta (clockwise positive, as headings) about (cx, cy), the angle's
+    cosine and sine taken once."""
     a = math.radians(dtheta_deg)
     cos_a, sin_a = math.cos(a), math.sin(a)
     out = []
     for px, py in points:
         dx, dy = px - cx, py - cy
+        # a heading turned clockwise by a: (sin t, cos t) -> (sin(t+a), cos(t+a))
         out.append((cx + dx * cos_a + dy * sin_a, cy - dx * sin_a + dy * cos_a))
     return out
