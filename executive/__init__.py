@@ -8,8 +8,8 @@ from .entries import (FIELD_SIZE_KEY, MAX_FIELD_TILES, NO_GO_KEY, BlackboardEntr
                       parse_field_size, parse_zones)
 from .errors import DriverError, IStallionError, SourceError, SourceErrors, sorted_errors
 from .frame import MOTORS, SensorFrame
-from .geometry import (TILE_CM, Pose, advance, bearing_deg, centre_across_line, colour_sensor_position, corner_transform,
-                       tiles_to_cm, wrap180, wrap360)
+from .geometry import (TILE_CM, Pose, advance, bearing_deg, centre_across_line, colour_sensor_position,
+                       corner_transform, tiles_to_cm, wrap180, wrap360)
 from .includes import resolve_include, unknown_top_keys
 from .instructions import Instructions, load_instructions
 from .mission import Mission, load_mission
@@ -26,8 +26,9 @@ from .yamlsrc import Where, file_identity, load_file, plain, where_item, where_k
 
 __all__ = [
     "Status", "Behaviour", "BlackboardEntry", "FIELD_SIZE_KEY", "MAX_FIELD_TILES", "NO_GO_KEY", "Zone", "ZoneCircle",
-    "ZonePolygon", "parse_field_size", "parse_zones", "Clock", "SimClock", "WallClock", "RobotConfig", "load_robot_config",
-    "DriverError", "IStallionError", "SourceError", "SourceErrors", "sorted_errors", "MOTORS", "SensorFrame", "TILE_CM",
+    "ZonePolygon", "parse_field_size", "parse_zones", "Clock", "SimClock", "WallClock", "RobotConfig",
+    "load_robot_config", "DriverError", "IStallionError", "SourceError", "SourceErrors", "sorted_errors", "MOTORS",
+    "SensorFrame", "TILE_CM",
     "Pose", "advance", "bearing_deg", "centre_across_line", "colour_sensor_position", "corner_transform",
     "tiles_to_cm", "wrap180", "wrap360",
     "resolve_include", "unknown_top_keys", "Instructions", "load_instructions", "Mission", "load_mission", "Module",

@@ -191,7 +191,10 @@ class ChooseLaunchPoint(Behaviour):
         target = tiles_to_cm(target_tiles)
         planner = self._planner()
         given = self.param("field_tiles")
-        field = parse_field_size(given, "field_tiles") if given is not None else (tuple(planner.field_tiles) if planner else (12, 12))
+        if given is not None:
+            field = parse_field_size(given, "field_tiles")
+        else:
+            field = tuple(planner.field_tiles) if planner else (12, 12)
         launcher: BallLauncher = self.robot.module("ball_launcher")
         pose = self.robot.pose
         start = (pose.x_cm, pose.y_cm)
