@@ -729,26 +729,30 @@ def prepare_plot() -> None:
     """Import what the picture is drawn with (about a second of CPU), so that writing it after
     the sweep costs only the drawing: the command line calls this while the last trials run, on
     the core a worker with nothing left to run has freed."""
+    _pyplot()
+
+
+def _pyplot():
+    """matplotlib's pyplot on the Agg backend (no screen needed), with the ticker the picture uses."""
     import matplotlib
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot  # noqa: F401  (imported once for the whole process)
-    import matplotlib.ticker  # noqa: F401
+    import matplotlib.pyplot as plt
+    import matplotlib.ticker  # noqa: F401  (imported once for the whole process)
+
+    return plt
 
 
 def plot_sweep(s: dict, path: str) -> None:
     fig = sweep_figure(s)
-    import matplotlib.pyplot as plt   # (sweep_figure imported it)
-
     fig.savefig(path, dpi=90)
-    plt.close(fig)
+    _pyplot().close(fig)
 
 
 def sweep_figure(s: dict):
     """The sweep's picture: the position and heading error distributions, and the true
     end poses on the field (drawn from each record's plain `layout`)."""
-    prepare_plot()
-    import matplotlib.pyplot as plt
+    plt = _pyplot()
 
     recs = s["records"]
     by_fault = s.get("by_fault")
