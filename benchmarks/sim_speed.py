@@ -11,14 +11,18 @@ final true pose must be the full run's.
 Breakdown: one more run with a timer round every part of a cycle (physics, each
 sensor, each service, the tree, the trace), in µs per control cycle; the timers
 cost a little, so the parts add up to a bit more than the uninstrumented run.
-Floor: the competition tree ticked by py_trees (with the coverage visitor, as a run
-does) with every leaf replaced by a no-op that returns RUNNING: what the tree's own
-machinery costs before any behaviour does work. 1,000x real time leaves 20 us for a
-whole 20 ms cycle; this line shows how much of it py_trees' composites take.
+Floor of the two libraries a run cannot do without, per control cycle. Chipmunk:
+bare raw steps (the cpSpaceStep call the World makes) of the same field, times
+the number of sub-steps the replay sent to Chipmunk (a still robot skips them).
+py_trees: the competition tree ticked with every leaf replaced by a no-op that
+returns RUNNING, alone and with the engine's coverage count as a run does: what
+the tree's own machinery costs before any behaviour does work. 1,000x real time
+leaves 20 us for a whole 20 ms cycle; these lines show how much of it the two take.
 Second row: the old drive/rotate toy (300 s), for comparison with earlier figures.
 
 Prints tables, then one JSON line {"rtf", "ratio_to_physics", "full_s", "physics_s",
-"sim_s", "cycles", "breakdown_us", "tree_floor_us", "toy_rtf", "toy_ratio_to_physics"}.
+"sim_s", "cycles", "breakdown_us", "tree_floor_us", "tree_floor_counted_us", "chipmunk_floor_us",
+"toy_rtf", "toy_ratio_to_physics"}.
 Usage: python benchmarks/sim_speed.py [--seeds 1,2,3] [--repeat 3] [--no-toy]
 """
 from __future__ import annotations
@@ -120,11 +124,22 @@ def recorded_commands(make, seed: int):
 
 def physics_only(runner, applied) -> tuple[float, object]:
     """Replay the commands on a fresh World: only set_motor_speed and step. (seconds, final true pose)"""
+    world = fresh_world(runner)
+    t0 = time.perf_counter()
+    replay(world, applied)
+    return time.perf_counter() - t0, world.true_pose()
+
+
+def fresh_world(runner):
+    """A new World of the runner's field, geometry, model and seed."""
     from plugins.sim.world import World
 
     drv = runner.robot.driver
-    world = World(drv.field, drv.geometry, drv.model(), seed=drv.settings["seed"])
-    t0 = time.perf_counter()
+    return World(drv.field, drv.geometry, drv.model(), seed=drv.settings["seed"])
+
+
+def replay(world, applied) -> None:
+    """Set each cycle's motor speeds that changed and step the world one cycle."""
     last: dict = {}
     for speeds in applied:
         for motor, dps in speeds.items():
@@ -132,7 +147,33 @@ def physics_only(runner, applied) -> tuple[float, object]:
                 world.set_motor_speed(motor, dps)
         last = speeds
         world.step(PERIOD_S)
-    return time.perf_counter() - t0, world.true_pose()
+
+
+def physics_floor(runner, applied, calls: int = 20000) -> float:
+    """us per control cycle that Chipmunk's own step (the raw cpSpaceStep the World calls) takes for
+    as many sub-steps as the replay of `applied` stepped: bare steps of a fresh World of the same
+    field, its robot creeping in free space (the least of 3), times that count per cycle."""
+    world = fresh_world(runner)
+    *_, step = world._drive_calls
+    stepped = [0]
+
+    def counted(h):
+        stepped[0] += 1
+        step(h)
+    world._drive_calls = (*world._drive_calls[:-1], counted)
+    replay(world, applied)   # counting the sub-steps that reach Chipmunk
+    bare = fresh_world(runner)
+    *_, set_left, set_right, bare_step = bare._drive_calls
+    h = bare._h
+    best = math.inf
+    for _ in range(3):
+        set_left((0.01, 0.0))   # 0.01 cm/s: 2 mm a round, no contact
+        set_right((0.01, 0.0))
+        t0 = time.perf_counter()
+        for _ in range(calls):
+            bare_step(h)
+        best = min(best, time.perf_counter() - t0)
+    return best / calls * stepped[0] / len(applied) * 1e6
 
 
 def timed_run(make, seed: int):
@@ -226,8 +267,9 @@ def _breakdown_once(make, seed: int) -> dict:
     return {k: v / result.cycles * 1e6 for k, v in own.items()}
 
 
-def tree_floor(make, seed: int, ticks: int = 20000) -> float:
-    """us per control cycle that py_trees' tick of the mission's tree costs with no-op leaves (the least of 3)."""
+def tree_floor(make, seed: int, ticks: int = 20000) -> tuple[float, float]:
+    """us per control cycle that py_trees' tick of the mission's tree costs with no-op leaves (the least of 3):
+    (py_trees alone, with the engine's coverage count as a run does)."""
     with tempfile.TemporaryDirectory() as tmp:
         runner = make(tmp, seed)
         runner._build()
@@ -237,20 +279,25 @@ def tree_floor(make, seed: int, ticks: int = 20000) -> float:
             if not node.children:   # a leaf that does nothing and keeps running
                 node.update = lambda: py_trees.common.Status.RUNNING
                 node.initialise = node.terminate = lambda *a: None
-        best = math.inf
+        alone = counted = math.inf
         for _ in range(3):
             t0 = time.perf_counter()
+            for _ in range(ticks):
+                for _node in root.tick():
+                    pass
+            t1 = time.perf_counter()
             for _ in range(ticks):   # as the engine's loop counts coverage (runtime._tick_tree)
                 count(root.tick())
-            best = min(best, time.perf_counter() - t0)
+            alone, counted = min(alone, t1 - t0), min(counted, time.perf_counter() - t1)
         runner._shutdown()
         runner._close()
-    return best / ticks * 1e6 / runner.config.control.tick_every
+    per_cycle = 1e6 / ticks / runner.config.control.tick_every
+    return alone * per_cycle, counted * per_cycle
 
 
 def measure(make, seeds, repeat: int) -> dict:
     """Full and physics-only seconds (the least disturbed of `repeat` runs each, per seed), summed."""
-    full_s = phys_s = sim_s = 0.0
+    full_s = phys_s = sim_s = chipmunk_s = 0.0
     cycles = ticks = 0
     for seed in seeds:
         applied, rec_runner, _ = recorded_commands(make, seed)
@@ -264,9 +311,10 @@ def measure(make, seeds, repeat: int) -> dict:
         truth = rec_runner.robot.driver.true_pose()
         assert pose == truth, f"the physics-only replay ended at {pose}, the full run at {truth}"
         full_s, phys_s = full_s + min(fulls), phys_s + min(physics)
+        chipmunk_s += physics_floor(rec_runner, applied) * len(applied) / 1e6
         sim_s, cycles, ticks = sim_s + result.sim_time_s, cycles + result.cycles, ticks + result.ticks
     return {"full_s": full_s, "physics_s": phys_s, "sim_s": sim_s, "cycles": cycles, "ticks": ticks,
-            "rtf": sim_s / full_s, "ratio": full_s / phys_s}
+            "rtf": sim_s / full_s, "ratio": full_s / phys_s, "chipmunk_us": chipmunk_s / cycles * 1e6}
 
 
 def _seeds(text: str) -> list[int]:
@@ -295,7 +343,7 @@ def main() -> None:
     comp = measure(competition_runner, seeds, a.repeat)
     toy = None if a.no_toy else measure(toy_runner, [7], a.repeat)
     parts = breakdown(competition_runner, seeds[0], a.repeat)
-    floor_us = tree_floor(competition_runner, seeds[0])
+    tree_alone_us, tree_counted_us = tree_floor(competition_runner, seeds[0])
 
     print(f"{'run':<44}{'sim (s)':>9}{'wall (s)':>10}{'us/cycle':>10}{'RTF':>8}{'/physics':>10}")
     rows = [(f"competition, seeds {','.join(map(str, seeds))}: full loop", comp, comp["full_s"]),
@@ -315,14 +363,24 @@ def main() -> None:
     for k, v in parts.items():
         print(f"{k:<40}{v:>10.2f}{v / total:>8.1%}{v / total * full_us:>9.2f}")
     print(f"{'sum':<40}{total:>10.2f}")
-    print(f"\nfloor: py_trees' tick of this tree with no-op leaves (coverage visitor on): {floor_us:.1f} us/cycle; "
-          f"1000x real time leaves {PERIOD_S / 1000 * 1e6:.0f} us for the whole cycle")
+    budget_us, chipmunk_us = PERIOD_S / 1000 * 1e6, comp["chipmunk_us"]
+    print(f"\nfloor of the two libraries, per {PERIOD_S * 1000:.0f} ms cycle (1000x real time leaves "
+          f"{budget_us:.0f} us for the whole cycle):")
+    print(f"  Chipmunk's own step (raw cpSpaceStep), for the sub-steps the runs took  {chipmunk_us:6.2f} us")
+    print(f"  py_trees' tick of this tree, every leaf a no-op                        {tree_alone_us:6.2f} us "
+          f"({tree_counted_us:.2f} with the engine's coverage count)")
+    print(f"  together {chipmunk_us + tree_alone_us:.2f} us: {budget_us - chipmunk_us - tree_alone_us:.2f} us "
+          f"left for the sensors, services, behaviours, motor commands and the trace")
+    replay_us = comp["physics_s"] / comp["cycles"] * 1e6
+    print(f"  (the physics-only replay takes {replay_us:.2f} us: {replay_us - chipmunk_us:.2f} us of it is the "
+          f"World's own Python round Chipmunk: motor ramps, slip, wheel kinematics)")
     print(f"\ncompetition: real-time factor {comp['rtf']:.0f}x (target >= 1000), "
           f"full/physics {comp['ratio']:.2f} (target <= 2.5)")
     out = {"rtf": round(comp["rtf"], 1), "ratio_to_physics": round(comp["ratio"], 3),
            "full_s": round(comp["full_s"], 4), "physics_s": round(comp["physics_s"], 4),
            "sim_s": round(comp["sim_s"], 2), "cycles": comp["cycles"],
-           "breakdown_us": {k: round(v, 2) for k, v in parts.items()}, "tree_floor_us": round(floor_us, 2)}
+           "breakdown_us": {k: round(v, 2) for k, v in parts.items()}, "tree_floor_us": round(tree_alone_us, 2),
+           "tree_floor_counted_us": round(tree_counted_us, 2), "chipmunk_floor_us": round(chipmunk_us, 2)}
     if toy:
         out.update(toy_rtf=round(toy["rtf"], 1), toy_ratio_to_physics=round(toy["ratio"], 3))
     print(json.dumps(out))
