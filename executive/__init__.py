@@ -9,7 +9,7 @@ from .entries import (FIELD_SIZE_KEY, MAX_FIELD_TILES, NO_GO_KEY, BlackboardEntr
 from .errors import DriverError, IStallionError, SourceError, SourceErrors, sorted_errors
 from .frame import MOTORS, SensorFrame
 from .geometry import (TILE_CM, Pose, advance, bearing_deg, centre_across_line, colour_sensor_position,
-                       corner_transform, tiles_to_cm, wrap180, wrap360)
+                       corner_transform, tiles_to_cm, turn_about, turn_all_about, wrap180, wrap360)
 from .includes import resolve_include, unknown_top_keys
 from .instructions import Instructions, load_instructions
 from .mission import Mission, load_mission
@@ -30,7 +30,7 @@ __all__ = [
     "load_robot_config", "DriverError", "IStallionError", "SourceError", "SourceErrors", "sorted_errors", "MOTORS",
     "SensorFrame", "TILE_CM",
     "Pose", "advance", "bearing_deg", "centre_across_line", "colour_sensor_position", "corner_transform",
-    "tiles_to_cm", "wrap180", "wrap360",
+    "tiles_to_cm", "turn_about", "turn_all_about", "wrap180", "wrap360",
     "resolve_include", "unknown_top_keys", "Instructions", "load_instructions", "Mission", "load_mission", "Module",
     "REQUIRED", "Output", "Parameter", "Port", "PortError", "Setting", "check_mapping", "did_you_mean",
     "validate_values", "ConfigKind", "Registry", "RegistryError", "default_registry", "Geometry", "Robot",

@@ -37,6 +37,24 @@ def advance(x: float, y: float, theta_deg: float, d: float) -> tuple[float, floa
     return x + d * math.sin(t), y + d * math.cos(t)
 
 
+def turn_about(px: float, py: float, cx: float, cy: float, dtheta_deg: float) -> tuple[float, float]:
+    """Point (px, py) turned by dtheta (clockwise positive, as headings) about (cx, cy)."""
+    return turn_all_about(((px, py),), cx, cy, dtheta_deg)[0]
+
+
+def turn_all_about(points, cx: float, cy: float, dtheta_deg: float) -> list[tuple[float, float]]:
+    """Points turned by dtheta (clockwise positive, as headings) about (cx, cy), the angle's
+    cosine and sine taken once."""
+    a = math.radians(dtheta_deg)
+    cos_a, sin_a = math.cos(a), math.sin(a)
+    out = []
+    for px, py in points:
+        dx, dy = px - cx, py - cy
+        # a heading turned clockwise by a: (sin t, cos t) -> (sin(t+a), cos(t+a))
+        out.append((cx + dx * cos_a + dy * sin_a, cy - dx * sin_a + dy * cos_a))
+    return out
+
+
 # -- the two colour sensors (robot.Geometry: colour_behind_cm, colour_separation_cm) -------------
 # They sit behind_cm behind the axle centre along the heading and separation_cm apart across it,
 # the left one at -separation/2 (to the robot's left), the right one at +separation/2.

@@ -123,21 +123,3 @@ def interpolate_state(states: list[OdoState], times: list[float], t: float) -> O
     u = (t - a.t) / (b.t - a.t)
     return OdoState(t, a.x + u * (b.x - a.x), a.y + u * (b.y - a.y), a.h + u * (b.h - a.h),
                     a.travel + u * (b.travel - a.travel))
-
-
-def turn_about(px: float, py: float, cx: float, cy: float, dtheta_deg: float) -> tuple[float, float]:
-    """Point (px, py) turned by dtheta (clockwise positive, as headings) about (cx, cy)."""
-    return turn_all_about(((px, py),), cx, cy, dtheta_deg)[0]
-
-
-def turn_all_about(points, cx: float, cy: float, dtheta_deg: float) -> list[tuple[float, float]]:
-    """Points turned by dtheta (clockwise positive, as headings) about (cx, cy), the angle's
-    cosine and sine taken once."""
-    a = math.radians(dtheta_deg)
-    cos_a, sin_a = math.cos(a), math.sin(a)
-    out = []
-    for px, py in points:
-        dx, dy = px - cx, py - cy
-        # a heading turned clockwise by a: (sin t, cos t) -> (sin(t+a), cos(t+a))
-        out.append((cx + dx * cos_a + dy * sin_a, cy - dx * sin_a + dy * cos_a))
-    return out

@@ -36,10 +36,10 @@ from dataclasses import dataclass
 from py_trees.blackboard import Blackboard
 
 from executive import (FIELD_SIZE_KEY, MAX_FIELD_TILES, TILE_CM, OdometryCorrector, Pose, PortError, Setting,
-                       colour_sensor_position, wrap180, wrap360)
+                       colour_sensor_position, turn_about, turn_all_about, wrap180, wrap360)
 
 from .corrector_math import (OdoState, interpolate_state, line_axis_for_heading, line_fix, nearest_axis_heading,
-                             nearest_gridline, turn_about, turn_all_about)
+                             nearest_gridline)
 
 
 @dataclass(frozen=True)

@@ -16,7 +16,8 @@ from __future__ import annotations
 import math
 from typing import Optional
 
-from executive import LocalizationError, Pose, advance, centre_across_line, colour_sensor_position, wrap180
+from executive import (LocalizationError, Pose, advance, centre_across_line, colour_sensor_position, turn_about,
+                       wrap180)
 
 
 
@@ -69,11 +70,9 @@ class WallCheck:
 def corrected(pose: Pose, before: Pose, after: Pose) -> Pose:
     """Where `pose` (an estimate in the frame the odometer had before a re-localization)
     truly was: the correction that took `before` to `after`, applied to it."""
-    a = math.radians(after.theta_deg - before.theta_deg)
-    dx, dy = pose.x_cm - before.x_cm, pose.y_cm - before.y_cm
-    # headings turn clockwise: rotating a field vector by +a turns it clockwise
-    rx, ry = dx * math.cos(a) + dy * math.sin(a), -dx * math.sin(a) + dy * math.cos(a)
-    return Pose(after.x_cm + rx, after.y_cm + ry, (pose.theta_deg + after.theta_deg - before.theta_deg) % 360.0)
+    x, y = turn_about(pose.x_cm, pose.y_cm, before.x_cm, before.y_cm, after.theta_deg - before.theta_deg)
+    return Pose(x + (after.x_cm - before.x_cm), y + (after.y_cm - before.y_cm),
+                (pose.theta_deg + after.theta_deg - before.theta_deg) % 360.0)
 
 
 def line_heading(ds_cm: float, separation_cm: float, theta_est_deg: float, line_axis: str) -> float:

@@ -140,13 +140,3 @@ def test_nearest_gridline_finds_the_crossed_line_from_a_rough_estimate():
         line = rng.randint(1, 7) * TILE_CM
         est = line + rng.uniform(-14.0, 14.0)  # estimate within half a tile
         assert nearest_gridline(est, TILE_CM, 8) == pytest.approx(line)
-
-
-def test_turning_many_points_gives_exactly_what_turning_each_gives():
-    from plugins.corrector.corrector_math import turn_about, turn_all_about
-
-    rng = random.Random(8)
-    for _ in range(200):
-        cx, cy, dtheta = rng.uniform(-400, 400), rng.uniform(-400, 400), rng.uniform(-30, 30)
-        points = [(rng.uniform(-400, 400), rng.uniform(-400, 400)) for _ in range(rng.randint(0, 20))]
-        assert turn_all_about(points, cx, cy, dtheta) == [turn_about(px, py, cx, cy, dtheta) for px, py in points]

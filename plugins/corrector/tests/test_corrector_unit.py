@@ -5,16 +5,10 @@ from types import SimpleNamespace
 import pytest
 
 from executive import Geometry, LineCrossing, Pose, SensorFrame, colour_sensor_position, wrap180
-from plugins.corrector.corrector_math import OdoState, interpolate_state, turn_about
+from plugins.corrector.corrector_math import OdoState, interpolate_state
 from plugins.corrector.odometry_corrector import TwoSensorCorrector
 
 T = 30.48
-
-
-def test_turn_about_by_hand():
-    # a quarter turn clockwise about the origin takes north (0, 1) to east (1, 0)
-    assert turn_about(0.0, 1.0, 0.0, 0.0, 90.0) == pytest.approx((1.0, 0.0))
-    assert turn_about(3.0, 2.0, 2.0, 2.0, 180.0) == pytest.approx((1.0, 2.0))
 
 
 def test_interpolate_state():

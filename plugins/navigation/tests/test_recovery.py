@@ -1,5 +1,6 @@
 """A collision the ultrasonic never saw: noticing it (WallCheck) and recovering (Recovery)."""
 import math
+import random
 
 import pytest
 
@@ -98,3 +99,18 @@ def test_without_recovery_the_collision_fails_the_trip_with_the_reason(scene):
                                  "recover": False}})
     assert r.status == "FAILURE" and "collision suspected at" in r.reason and "held or turned" in r.reason
     assert r.sim_time_s < 15.0 and all(v == 0.0 for v in r.robot.commands.values())
+
+
+def test_corrected_is_the_formula_it_had_before_it_used_the_engines_turn():
+    # recovery's own rotation, as it was written before it shared executive.turn_about
+    def by_hand(pose, before, after):
+        a = math.radians(after.theta_deg - before.theta_deg)
+        dx, dy = pose.x_cm - before.x_cm, pose.y_cm - before.y_cm
+        rx, ry = dx * math.cos(a) + dy * math.sin(a), -dx * math.sin(a) + dy * math.cos(a)
+        return after.x_cm + rx, after.y_cm + ry, (pose.theta_deg + after.theta_deg - before.theta_deg) % 360.0
+
+    rng = random.Random(11)
+    for _ in range(500):
+        pose, before, after = (Pose(rng.uniform(0, 370), rng.uniform(0, 370), rng.uniform(0, 360)) for _ in range(3))
+        got = corrected(pose, before, after)
+        assert (got.x_cm, got.y_cm, got.theta_deg) == pytest.approx(by_hand(pose, before, after), abs=1e-9)
