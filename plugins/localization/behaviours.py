@@ -133,15 +133,21 @@ class LocalizeUltrasonic(_RoutineBehaviour):
         return self.robot.module("ultrasonic_localizer").timeout_s
 
     def routine(self) -> Routine:
-        us = self.robot.module("ultrasonic_localizer")
-        corner, size = self.param("corner"), self.param("field_size")
-        if self.param("position"):
+        corner, size, position = self.param("corner"), self.param("field_size"), self.param("position")
+        if position:
             self.robot.set_pose(corner_start_guess(corner, size))
-        yield from self.attempt("ultrasonic heading",
-                                lambda: us.heading_routine(self.robot, self.param("edge"), corner))
-        if self.param("position"):
-            yield from self.attempt("ultrasonic position", lambda: us.position_routine(self.robot, corner, size))
+        yield from ultrasonic_fix(self, corner, size, position)
+        if position:
             self.robot.record_localization(self.robot.pose, corner)
+
+
+def ultrasonic_fix(b: _RoutineBehaviour, corner: int, size, position: bool = True) -> Routine:
+    """The ultrasonic steps of a behaviour with an `edge` port: the heading from the corner's
+    walls, then (position) the distances to both, each tried again as its `retries` allows."""
+    us = b.robot.module("ultrasonic_localizer")
+    yield from b.attempt("ultrasonic heading", lambda: us.heading_routine(b.robot, b.param("edge"), corner))
+    if position:
+        yield from b.attempt("ultrasonic position", lambda: us.position_routine(b.robot, corner, size))
 
 
 def nearest_crossing(x_cm: float, y_cm: float, field_size, tile_cm: float = TILE_CM) -> tuple[float, float]:
@@ -194,28 +200,22 @@ class Localize(_RoutineBehaviour):
                 + self.robot.module("light_localizer").timeout_s)
 
     def routine(self) -> Routine:
-        us = self.robot.module("ultrasonic_localizer")
         light = self.robot.module("light_localizer")
         corner, size = self.param("corner"), self.param("field_size")
         self.robot.set_pose(corner_start_guess(corner, size))
-        yield from self._ultrasonic(us, corner, size)
+        yield from ultrasonic_fix(self, corner, size)
         # the corner's first crossing: corner-local (T, T)
         crossing = to_field(Pose(TILE_CM, TILE_CM, 0.0), corner, size)
         tries = [0]
 
         def light_fix() -> Routine:
             if tries[0]:   # a light fix failed: the estimate may be off, measure it again from the walls
-                yield from self._ultrasonic(us, corner, size)
+                yield from ultrasonic_fix(self, corner, size)
             tries[0] += 1
             return (yield from light.localize_routine(self.robot, (crossing.x_cm, crossing.y_cm), move=True))
 
         pose = yield from self.attempt("light fix", light_fix)
         self.robot.record_localization(pose, corner)
-
-    def _ultrasonic(self, us, corner: int, size) -> Routine:
-        yield from self.attempt("ultrasonic heading",
-                                lambda: us.heading_routine(self.robot, self.param("edge"), corner))
-        yield from self.attempt("ultrasonic position", lambda: us.position_routine(self.robot, corner, size))
 
 
 class SetPose(Behaviour):
