@@ -67,13 +67,18 @@ def _load_run_inputs(args, registry, need_sim: bool):
 
 
 def _time_limit_option(args, mission):
-    """--time-limit SECONDS: the mission's time limit for this run (its on_timeout still runs)."""
-    value = getattr(args, "time_limit", None)
-    if value is None:
-        return mission
-    if not math.isfinite(value) or value <= 0:
-        raise IStallionError(f"--time-limit {value:g}: give the time limit in seconds, more than 0")
-    return mission.with_time_limit(value)
+    """--time-limit SECONDS: the mission's time limit for this run (its on_timeout still runs).
+    --max-time, the loop's hard stop, is held to the same rule."""
+    _seconds_option("--max-time", getattr(args, "max_time", None), "the hard stop")
+    value = _seconds_option("--time-limit", getattr(args, "time_limit", None), "the time limit")
+    return mission if value is None else mission.with_time_limit(value)
+
+
+def _seconds_option(option: str, value: float | None, what: str) -> float | None:
+    """A duration option's value (None when not given), or one line why it is not a duration."""
+    if value is not None and (not math.isfinite(value) or value <= 0):
+        raise IStallionError(f"{option} {value:g}: give {what} in seconds, more than 0")
+    return value
 
 
 def _hint_world(config, overrides: dict, world_driver) -> tuple | None:

@@ -63,3 +63,26 @@ def test_bad_field_is_bad_input(tmp_path, capsys):
     assert sim(tmp_path / "o", "--field", str(f)) == 2
     err = capsys.readouterr().err
     assert "field.yaml:2:" in err and "Traceback" not in err
+
+
+def test_negative_seed_is_bad_input_and_keeps_an_earlier_trace(tmp_path, capsys):
+    out = tmp_path / "o"
+    assert sim(out, "--seed", "1") == 0
+    before = (out / "trace.jsonl").read_bytes()
+    capsys.readouterr()
+    for extra in (["--seed", "-1"], ["--set", "driver.seed=-1"]):
+        assert sim(out, *extra) == 2
+        err = capsys.readouterr().err
+        assert "'seed' must be ≥ 0, got -1" in err and "ValueError" not in err
+        assert (out / "trace.jsonl").read_bytes() == before
+
+
+def test_max_time_must_be_a_positive_number_of_seconds(tmp_path, capsys):
+    for bad in ("nan", "inf", "-1", "0"):
+        assert sim(tmp_path / "o", "--max-time", bad) == 2, bad
+        err = capsys.readouterr().err
+        assert err.strip() == f"istallion: --max-time {bad}: give the hard stop in seconds, more than 0", err
+    assert not (tmp_path / "o" / "trace.jsonl").exists()
+    assert sim(tmp_path / "o", "--max-time", "1") == 1
+    s = json.loads((tmp_path / "o" / "summary.json").read_text())
+    assert s["reason"] == "time limit of 1 s reached"

@@ -54,7 +54,8 @@ class SimDriver(SimulatedDriver):
     SETTINGS = (
         Setting("field", "str", DEFAULT_FIELD, "", "field file (missions/fields/*.yaml); a relative path is "
              "looked up in the working directory, then in the repository"),
-        Setting("seed", "int", 1, "", "seed of every random draw of the world (start pose, noise, slip, shots)"),
+        Setting("seed", "int", 1, "", "seed of every random draw of the world (start pose, noise, slip, shots)",
+                min=0),
         Setting("view", "bool", False, "", "open a live window (pygame) while the run goes"),
         Setting("randomize", "bool", False, "", "draw a random competition layout from the seed (start corner, "
              "target, launch point, obstacles) on the field's size; what sweeps do"),
