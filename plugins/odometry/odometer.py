@@ -1,16 +1,29 @@
 """Odometer services: the pose estimate from the drive-wheel tachometers."""
 from __future__ import annotations
 
-from executive import Odometer, Pose, Setting
+import math
+
+from executive import Odometer, Pose, PortError, Setting
 
 from .odometry_math import end_of_step_step, midpoint_step, tacho_to_cm
+
+
+class PoseSetting(Setting):
+    """A pose [x_cm, y_cm, theta_deg]: three finite numbers, checked with the config (FILE:LINE:COL)."""
+
+    def coerce(self, value):
+        value = super().coerce(value)
+        if len(value) != 3 or any(isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v)
+                                  for v in value):
+            raise PortError(f"'{self.name}' must be [x_cm, y_cm, theta_deg], three finite numbers, got {value!r}")
+        return [float(v) for v in value]
 
 
 class MidpointOdometer(Odometer):
     NAME = "midpoint"
     DESCRIPTION = "integrates wheel travel with the midpoint heading (docs/conventions.md, Formulas)"
-    SETTINGS = (Setting("start_pose", "list", [0.0, 0.0, 0.0], "cm, cm, deg",
-                        "pose before localization sets it"),)
+    SETTINGS = (PoseSetting("start_pose", "list", [0.0, 0.0, 0.0], "cm, cm, deg",
+                            "pose before localization sets it"),)
     step = staticmethod(midpoint_step)
 
     def bind(self, robot) -> None:

@@ -25,3 +25,19 @@ def test_pose_and_travel_follow_the_wheels_and_set_pose():
     odo.set_pose(Pose(1.0, 2.0, 90.0))
     assert odo.pose == Pose(1.0, 2.0, 90.0)
     assert odo.travel_cm == pytest.approx(one_turn_cm)   # travel is not a pose: set_pose keeps it
+
+
+@pytest.mark.parametrize("pose", ["[1, 2]", "[1, 2, 3, 4]", "[1, 2, x]", "[.nan, 1, 2]", "[]", "[true, 1, 2]"])
+def test_a_start_pose_that_is_not_three_numbers_is_refused_with_the_config(tmp_path, capsys, pose):
+    from executive.cli import main
+
+    robot = tmp_path / "robot.yaml"
+    robot.write_text(f"robot: t\ninclude: sim.yaml\nmodules:\n  odometer: {{use: midpoint, start_pose: {pose}}}\n")
+    mission = tmp_path / "m.yaml"
+    mission.write_text("root: {drive: {distance_cm: 5}}\n")
+    for argv in (["validate", str(robot)], ["sim", str(mission), "--robot", str(robot), "--out", str(tmp_path / "o")]):
+        assert main(argv) == 2
+        err = capsys.readouterr().err
+        assert err.startswith(f"{robot}:4:41: odometer 'midpoint': 'start_pose' must be [x_cm, y_cm, theta_deg]"), err
+        assert "internal error" not in err and err.count("\n") == 1
+    assert main(["validate", str(mission), "--robot", str(robot)]) == 2
