@@ -127,6 +127,25 @@ def _included(doc, registry, stack: tuple) -> "RobotConfig | None":
     return load_robot_config(target, registry, stack)
 
 
+def _tick_divides(doc, control: dict, path: str) -> list[SourceError]:
+    """The tree ticks every Nth control cycle: `tick_hz` must divide the control rate, else the
+    run would silently tick at another rate (30 Hz on a 50 Hz loop ticks at 25 Hz)."""
+    period, tick_hz = control.get("period_s"), control.get("tick_hz")
+    if not isinstance(period, float | int) or not isinstance(tick_hz, float | int) or period <= 0 or tick_hz <= 0:
+        return []
+    every = 1.0 / (tick_hz * period)
+    if every >= 1.0 - 1e-6 and abs(every - round(every)) <= 1e-6 * every:
+        return []
+    block = doc.get("control") if isinstance(doc.get("control"), dict) else None
+    w = (where_value(block, "tick_hz", path) if block is not None and "tick_hz" in block
+         else where_value(doc, "control", path) if block is not None else Where(path))
+    rate = 1.0 / period
+    near = rate / max(1, round(every))
+    return [w.error(f"control: 'tick_hz' {tick_hz:g} Hz does not divide the control rate of {rate:.4g} Hz "
+                    f"(period_s {period:g} s): the tree ticks every Nth cycle, so it would tick at {near:.4g} Hz; "
+                    f"give {rate:.4g}, {rate / 2:.4g}, {rate / 3:.4g}, ...")]
+
+
 def parse_robot_config(doc, path: str, registry, _stack: tuple = ()) -> RobotConfig:
     errors: list[SourceError] = []
     if not isinstance(doc, dict):
@@ -139,6 +158,7 @@ def parse_robot_config(doc, path: str, registry, _stack: tuple = ()) -> RobotCon
         given_g, given_c = doc.get("geometry") or {}, doc.get("control") or {}
         geometry = {**asdict(base.geometry), **{k: v for k, v in geometry.items() if k in given_g}}
         control = {**asdict(base.control), **{k: v for k, v in control.items() if k in given_c}}
+    errors.extend(_tick_divides(doc, control, path))
     modules: dict[str, ModuleChoice] = dict(base.modules) if base is not None else {}
     raw_mods = doc.get("modules")
     if raw_mods is None and base is not None:

@@ -96,3 +96,18 @@ def test_one_search_path_for_the_shipped_files():
 
     assert includes.REPO == ROOT and cli_files.REPO is includes.REPO and "REPO" not in vars(cli_run)
     assert includes.shipped("robot config") == (os.path.join(ROOT, "missions", "robots"),)
+
+
+@pytest.mark.parametrize("control, ok", [
+    ("{period_s: 0.02, tick_hz: 25}", True), ("{period_s: 0.02, tick_hz: 10}", True),
+    ("{period_s: 0.02, tick_hz: 50}", True), ("{period_s: 0.02, tick_hz: 30}", False),
+    ("{period_s: 0.02, tick_hz: 100}", False), ("{period_s: 0.03}", False)])
+def test_tick_hz_must_divide_the_control_rate(tmp_path, capsys, control, ok):
+    from executive.cli import main
+
+    robot = tmp_path / "robot.yaml"
+    robot.write_text(f"robot: t\ninclude: sim.yaml\ncontrol: {control}\n")
+    assert main(["validate", str(robot)]) == (0 if ok else 2)
+    err = capsys.readouterr().err
+    if not ok:
+        assert err.startswith(f"{robot}:3:") and "does not divide the control rate" in err and err.count("\n") == 1
