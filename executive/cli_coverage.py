@@ -69,7 +69,27 @@ def _sweep_coverage(folder: str) -> dict:
         raise IStallionError(f"{path}: cannot read: {exc}") from None
     if not isinstance(cov, dict) or not isinstance(cov.get("nodes"), list):
         raise IStallionError(f"{path}: has no coverage (a sweep made before iStallion counted it)")
-    return cov
+    runs = cov.get("runs")
+    if not isinstance(runs, int) or isinstance(runs, bool) or runs < 0:
+        raise IStallionError(f"{path}: its coverage's 'runs' is not a count of runs: {runs!r}")
+    return {"runs": runs, "nodes": _checked_nodes(path, cov["nodes"])}
+
+
+COUNTS = ("ticks", "success", "failure", "running")
+
+
+def _checked_nodes(path: str, nodes: list) -> list[dict]:
+    """The per-node records as coverage counts them, or one line saying which is not one."""
+    for i, n in enumerate(nodes):
+        ok = (isinstance(n, dict) and isinstance(n.get("name"), str)
+              and all(isinstance(n.get(k), int) and not isinstance(n.get(k), bool) and n[k] >= 0 for k in COUNTS)
+              and all(n.get(k) is None or (isinstance(n.get(k), (int, float)) and not isinstance(n.get(k), bool))
+                      for k in ("first_t", "last_t")))
+        if not ok:
+            raise IStallionError(f"{path}: coverage entry {i} is not a node's counts "
+                                 f"({{name, ticks, success, failure, running, first_t, last_t}}): "
+                                 f"{json.dumps(n)[:120]}")
+    return nodes
 
 
 def trace_coverage(path: str) -> list[dict]:
@@ -84,7 +104,7 @@ def trace_coverage(path: str) -> list[dict]:
     nodes = end.get("coverage")
     if not isinstance(nodes, list):
         raise IStallionError(f"{path}: its end line has no coverage (a trace of format version < 3)")
-    return nodes
+    return _checked_nodes(path, nodes)
 
 
 def _last_line(path: str) -> str:

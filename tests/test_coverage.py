@@ -152,3 +152,22 @@ def test_the_kit_gives_coverage_and_prints_it_over_a_session(pytester):
     text = got.stdout.str()
     assert "istallion node coverage" in text and "mission square:" in text
     assert "7 of 7 nodes ticked (100 %) over 1 run(s)" in text
+
+
+@pytest.mark.parametrize("entry", ['1', '{"name": "x"}', '{"name": ["x"], "ticks": 1, "success": 0, "failure": 0, '
+                                   '"running": 1, "first_t": 0, "last_t": 0}',
+                                   '{"name": "x", "ticks": "a", "success": 0, "failure": 0, "running": 0, '
+                                   '"first_t": null, "last_t": null}'])
+def test_a_damaged_coverage_record_is_one_line_not_an_internal_error(tmp_path, capsys, entry):
+    trace = tmp_path / "trace.jsonl"
+    trace.write_text('{"type": "start", "version": 4}\n{"type": "end", "coverage": [%s]}\n' % entry)
+    sweep = tmp_path / "sweep"
+    sweep.mkdir()
+    (sweep / "sweep.json").write_text('{"coverage": {"runs": 1, "nodes": [%s]}}' % entry)
+    for path, shown in ((trace, trace), (sweep, sweep / "sweep.json")):
+        assert main(["coverage", str(path)]) == 2
+        err = capsys.readouterr().err
+        assert err.startswith(f"istallion: {shown}: coverage entry 0 is not a node's counts") and err.count("\n") == 1
+    (sweep / "sweep.json").write_text('{"coverage": {"runs": "a", "nodes": []}}')
+    assert main(["coverage", str(sweep)]) == 2
+    assert "its coverage's 'runs' is not a count of runs: 'a'" in capsys.readouterr().err
