@@ -41,11 +41,14 @@ def build_parser(registry) -> argparse.ArgumentParser:
     s.add_argument("mission")
     s.add_argument("--format", choices=("ascii", "dot", "svg", "png"), default="ascii",
                    help="ascii (default), dot (Graphviz source), svg or png (need Graphviz's dot)")
-    s.add_argument("--output", "-o", help="with svg/png: the file to write (default MISSION.svg/.png)")
+    s.add_argument("--output", "-o", help="the file to write (svg/png: default MISSION.svg/.png; ascii and "
+                   "dot: default stdout)")
     s.add_argument("--trace", metavar="TRACE", help="a trace of this mission: each node's status and "
                    "latest feedback at tick --tick")
     s.add_argument("--tick", type=int, metavar="N", help="with --trace: the tick (default the last; 0: "
                    "before the first)")
+    s.add_argument("--substitute", metavar="RULES", help="the mission with these substitution rules applied "
+                   "(as sim --substitute ran it)")
     s.set_defaults(func=cmd_show)
 
     pl = sub.add_parser("plugins", help="list behaviours and module implementations")

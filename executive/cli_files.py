@@ -490,23 +490,24 @@ def _validate_runs(args, registry) -> int:
 
 def cmd_show(args, registry) -> int:
     """The tree with each node's type and parameters: text, Graphviz source, or a picture."""
-    from .treeview import ascii_lines, dot_graph, mission_lines
+    from .treeview import ascii_lines, built_names, dot_graph, mission_lines
 
     if args.tick is not None and args.trace is None:
         raise IStallionError("--tick needs --trace TRACE")
     if args.trace is not None and args.format != "ascii":
         raise IStallionError(f"--trace draws the tree as text: drop --format {args.format}")
-    mission = load_mission(args.mission, registry)
+    mission = (load_run_files(args.mission, None, registry, substitute=args.substitute).mission
+               if args.substitute else load_mission(args.mission, registry))
     if args.trace is not None:
         return _show_at_tick(mission, args)
-    extra = mission_lines(mission)
+    names = list(built_names(mission))  # the names the trace, coverage and reasons use
+    tree = ascii_lines(mission.root, names=iter(names))
+    extra = mission_lines(mission, iter(names[len(tree):]))
     if args.format == "ascii":
-        print("\n".join(ascii_lines(mission.root) + ([""] + extra if extra else [])))
-        return EXIT_OK
-    graph = dot_graph(mission.root, title="\n".join([mission.name] + [x.strip() for x in extra]))
+        return _show_text("\n".join(tree + ([""] + extra if extra else [])), args.output)
+    graph = dot_graph(mission.root, title="\n".join([mission.name] + [x.strip() for x in extra]), names=iter(names))
     if args.format == "dot":
-        print(graph.to_string())
-        return EXIT_OK
+        return _show_text(graph.to_string().rstrip("\n"), args.output)
     out = args.output or os.path.splitext(os.path.basename(args.mission))[0] + "." + args.format
     try:
         graph.write(out, format=args.format)
@@ -522,16 +523,30 @@ def cmd_show(args, registry) -> int:
     return EXIT_OK
 
 
+def _show_text(text: str, output: str | None) -> int:
+    """The text on stdout, or with -o FILE in FILE (a folder, a missing folder, a full disk: one line, exit 2)."""
+    if output is None:
+        print(text)
+        return EXIT_OK
+    try:
+        with open(output, "w", encoding="utf-8") as fh:
+            fh.write(text + "\n")
+    except OSError as exc:
+        raise OutputError(f"--output {output}: cannot write it: {exc.strerror or exc}") from None
+    print(f"wrote {output}")
+    return EXIT_OK
+
+
 def _show_at_tick(mission, args) -> int:
     """The tree with every node's status and feedback at one tick of a trace of this mission."""
     from .treeview import check_trace_matches, fold_trace, status_lines, trace_header
 
     state = fold_trace(args.trace, args.tick)
     root = mission.build()
-    check_trace_matches(state, root, args.mission)
+    check_trace_matches(state, root, args.mission, substituted=bool(args.substitute))
     colour = sys.stdout.isatty() and not os.environ.get("NO_COLOR") and os.environ.get("TERM") != "dumb"
-    print("\n".join([trace_header(state), *status_lines(root, state, colour)]))
-    return EXIT_OK
+    colour = colour and args.output is None
+    return _show_text("\n".join([trace_header(state), *status_lines(root, state, colour)]), args.output)
 
 
 def cmd_plugins(args, registry) -> int:

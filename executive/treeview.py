@@ -50,15 +50,32 @@ def _line(spec: NodeSpec, depth: int, name: str | None = None) -> str:
     return "    " * depth + f"{_symbol(spec)} {name}{kind}" + (f" {{{params}}}" if params else "")
 
 
-def ascii_lines(spec: NodeSpec, depth: int = 0) -> list[str]:
-    """One line a node, indented by depth: symbol, name, [type], {parameters}."""
-    out = [_line(spec, depth)]
+def built_names(mission):
+    """The names the built tree gives the mission's nodes (duplicates get `#2`, `#3`, as in the
+    trace, coverage and reasons), depth first: the root's nodes, then on_timeout's."""
+    root = mission.build()
+    out = []
+
+    def walk(node) -> None:
+        if getattr(node, "spec", None) is not None:
+            out.append(node.name)
+        for child in node.children:
+            walk(child)
+
+    walk(root)
+    return iter(out)
+
+
+def ascii_lines(spec: NodeSpec, depth: int = 0, names=None) -> list[str]:
+    """One line a node, indented by depth: symbol, name, [type], {parameters}. `names`
+    (built_names) gives each node its name in the built tree."""
+    out = [_line(spec, depth, next(names, None) if names is not None else None)]
     for child in spec.children:
-        out += ascii_lines(child, depth + 1)
+        out += ascii_lines(child, depth + 1, names)
     return out
 
 
-def mission_lines(mission) -> list[str]:
+def mission_lines(mission, names=None) -> list[str]:
     """What a run must achieve besides the tree's SUCCESS: the objectives, the time limit and
     what runs when it is up (docs/missions.md, "Objectives" and "Time limit")."""
     out = []
@@ -70,11 +87,11 @@ def mission_lines(mission) -> list[str]:
         then = "the mission fails" if mission.on_timeout is None else "it runs:"
         out.append(f"time limit: {mission.time_limit_s:g} s; when it is up the running branch stops and {then}")
         if mission.on_timeout is not None:
-            out += ascii_lines(mission.on_timeout, 1)
+            out += ascii_lines(mission.on_timeout, 1, names)
     return out
 
 
-def dot_graph(spec: NodeSpec, title: str = ""):
+def dot_graph(spec: NodeSpec, title: str = "", names=None):
     """A pydot graph of the tree, top-down, composites as boxes, leaves as ellipses."""
     import pydot
 
@@ -86,7 +103,8 @@ def dot_graph(spec: NodeSpec, title: str = ""):
     def add(node: NodeSpec, parent: str | None) -> None:
         name = f"n{len(made)}"
         made.append(name)
-        label = node.name if node.type == node.name else f"{node.name}\\n[{node.type}]"
+        shown = (next(names, None) if names is not None else None) or node.name
+        label = shown if node.type == shown else f"{shown}\\n[{node.type}]"
         params = params_text(node)
         if params:
             label += "\\n" + params.replace(", ", "\\n")
@@ -128,26 +146,37 @@ def _records(path: str):
     if os.path.isdir(path):
         raise IStallionError(f"{path}: a folder; give its trace, e.g. {os.path.join(path, 'trace.jsonl')}")
     try:
-        fh = open(path, encoding="utf-8")
+        fh = open(path, "rb")
     except FileNotFoundError:
         raise IStallionError(f"{path}: no such file") from None
     except OSError as exc:
         raise IStallionError(f"{path}: cannot read: {exc.strerror or exc}") from None
     with fh:
         first = True
-        for number, text in enumerate(fh, 1):
-            if not text.strip():
+        for number, raw in enumerate(fh, 1):
+            if not raw.strip():
                 continue
-            try:
-                rec = json.loads(text)
+            try:  # a byte that is not UTF-8 (a damaged file) is a line like any other that is not JSON
+                rec = json.loads(raw.decode("utf-8"))
             except ValueError as exc:
                 if first:
                     raise IStallionError(f"{path}:{number}: not an iStallion trace: not JSON ({exc})") from None
                 print(f"istallion: warning: {path}:{number}: not JSON ({exc}); line skipped", file=sys.stderr)
                 continue
+            if first and not isinstance(rec, dict):
+                raise IStallionError(f"{path}:{number}: not an iStallion trace: the first line is not a start line")
             first = False
             if isinstance(rec, dict):
                 yield number, rec
+
+
+def _tick_line(path: str, number: int, rec: dict) -> bool:
+    """A tick line `fold_trace` can use: a whole tick number, a numeric time, maps of names; else a warning."""
+    ok = (isinstance(rec.get("t", 0), (int, float)) and not isinstance(rec.get("t", 0), bool)
+          and all(isinstance(rec.get(k) or {}, dict) for k in ("nodes", "feedback")))
+    if not ok:
+        print(f"istallion: warning: {path}:{number}: not a tick line of this format; line skipped", file=sys.stderr)
+    return ok
 
 
 def _start_line(path: str, number: int, rec: dict) -> dict:
@@ -168,8 +197,8 @@ def fold_trace(path: str, tick: int | None = None) -> TraceState:
         raise IStallionError(f"{path}: not an iStallion trace: the file is empty")
     state = TraceState(path, _start_line(path, *first), 0, 0)
     steps = []
-    for _, rec in records:
-        if rec.get("type") == "tick" and isinstance(rec.get("tick"), int):
+    for number, rec in records:
+        if rec.get("type") == "tick" and isinstance(rec.get("tick"), int) and _tick_line(path, number, rec):
             steps.append(rec)
         elif rec.get("type") == "end":
             state.end = rec
@@ -186,7 +215,7 @@ def fold_trace(path: str, tick: int | None = None) -> TraceState:
     return state
 
 
-def check_trace_matches(state: TraceState, root, mission_path: str) -> None:
+def check_trace_matches(state: TraceState, root, mission_path: str, substituted: bool = False) -> None:
     """The trace's nodes are the built tree's, in `root.iterate()` order (the start line's): or one line why not."""
     built = [n.name for n in root.iterate()]
     traced = [str(n[0]) if isinstance(n, list) and n else "?" for n in state.start["nodes"]]
@@ -195,9 +224,14 @@ def check_trace_matches(state: TraceState, root, mission_path: str) -> None:
     i = next((i for i, (a, b) in enumerate(zip(traced, built)) if a != b), min(len(built), len(traced)))
     a = f"'{traced[i]}'" if i < len(traced) else "missing"
     b = f"'{built[i]}'" if i < len(built) else "missing"
+    subs = state.start.get("substitutions")
+    files = sorted({str(x.get("file")) for x in subs if isinstance(x, dict) and x.get("file")}) \
+        if isinstance(subs, list) else []
+    hint = (f" (the run replaced nodes with --substitute {', '.join(files)}: give it to show too)"
+            if files and not substituted else "")
     raise IStallionError(f"{state.path}: a trace of mission '{state.start.get('mission', '?')}' ({len(traced)} "
                          f"nodes), not of {mission_path} ({len(built)} nodes): node {i} is {a} in the trace, "
-                         f"{b} in the mission")
+                         f"{b} in the mission{hint}")
 
 
 def status_mark(status: str, colour: bool) -> str:

@@ -92,3 +92,55 @@ def test_an_output_that_cannot_be_written_is_one_line_and_exit_2(tmp_path, capsy
     err = capsys.readouterr().err
     assert err.startswith(f"istallion: --output {out}: cannot write it: ") and err.count("\n") == 1, err
     assert "internal error" not in err
+
+
+@pytest.mark.parametrize("fmt", ["ascii", "dot"])
+def test_output_writes_the_text_formats_too(tmp_path, capsys, fmt):
+    square = os.path.join(ROOT, "missions", "square.yaml")
+    assert main(["show", square, "--format", fmt]) == 0
+    shown = capsys.readouterr().out
+    out = tmp_path / f"tree.{fmt}"
+    assert main(["show", square, "--format", fmt, "-o", str(out)]) == 0
+    assert capsys.readouterr().out.strip() == f"wrote {out}"
+    assert out.read_text() == shown
+    (tmp_path / "afile").write_text("x")
+    for bad in (str(tmp_path), str(tmp_path / "afile" / "x")):
+        assert main(["show", square, "--format", fmt, "-o", bad]) == 2
+        err = capsys.readouterr().err
+        assert err.startswith(f"istallion: --output {bad}: cannot write it: ") and err.count("\n") == 1, err
+
+
+def test_output_writes_the_statuses_at_a_tick(tmp_path, capsys):
+    square = os.path.join(ROOT, "missions", "square.yaml")
+    assert main(["sim", square, "--out", str(tmp_path / "run")]) == 0
+    trace = str(tmp_path / "run" / "trace.jsonl")
+    capsys.readouterr()
+    assert main(["show", square, "--trace", trace, "--tick", "5"]) == 0
+    shown = capsys.readouterr().out
+    assert main(["show", square, "--trace", trace, "--tick", "5", "-o", str(tmp_path / "t.txt")]) == 0
+    assert (tmp_path / "t.txt").read_text() == shown
+
+
+def test_duplicate_names_are_shown_as_the_trace_and_coverage_name_them(tmp_path, capsys):
+    m = tmp_path / "twice.yaml"
+    m.write_text("mission: twice\nsubtrees:\n  pause: {wait: {name: hold, seconds: 0.1}}\n"
+                 "root:\n  sequence:\n    children:\n      - subtree: pause\n      - subtree: pause\n"
+                 "      - wait: {seconds: 0.1}\n      - wait: {seconds: 0.2}\n")
+    assert main(["show", str(m)]) == 0
+    assert capsys.readouterr().out.splitlines() == [
+        "{-} sequence",
+        "    {-} pause [subtree]",
+        "        --> hold [wait] {seconds: 0.1}",
+        "    {-} pause #2 [subtree]",
+        "        --> hold #2 [wait] {seconds: 0.1}",
+        "    --> wait {seconds: 0.1}",
+        "    --> wait #2 [wait] {seconds: 0.2}",
+    ]
+    assert main(["show", str(m), "--format", "dot"]) == 0
+    dot = capsys.readouterr().out
+    assert 'label="hold #2\\n[wait]\\nseconds: 0.1"' in dot and 'label="pause #2\\n[subtree]"' in dot
+    assert main(["sim", str(m), "--out", str(tmp_path / "o")]) == 0
+    capsys.readouterr()
+    assert main(["coverage", str(tmp_path / "o" / "trace.jsonl")]) == 0
+    covered = {line.split("  ")[0].strip() for line in capsys.readouterr().out.splitlines()[1:-1]}
+    assert {"hold", "hold #2", "pause", "pause #2", "wait", "wait #2"} <= covered

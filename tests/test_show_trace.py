@@ -126,3 +126,46 @@ def test_tick_without_trace_and_trace_with_another_format_are_refused(runs, caps
     assert capsys.readouterr().err.strip() == "istallion: --tick needs --trace TRACE"
     assert main(["show", SQUARE, "--trace", runs["square"], "--format", "dot"]) == 2
     assert capsys.readouterr().err.strip() == "istallion: --trace draws the tree as text: drop --format dot"
+
+
+def test_a_damaged_trace_is_warned_about_line_by_line_never_an_internal_error(runs, capsys, tmp_path):
+    lines = open(runs["square"], "rb").read().splitlines(keepends=True)
+    cases = {"byte": b"\xff\xfe not utf-8\n",
+             "nodes": b'{"type": "tick", "tick": 3, "t": 0.1, "nodes": [1]}\n',
+             "time": b'{"type": "tick", "tick": 3, "t": "x"}\n'}
+    for name, bad in cases.items():
+        damaged = tmp_path / f"{name}.jsonl"
+        damaged.write_bytes(b"".join(lines[:3]) + bad + b"".join(lines[3:6]))
+        assert main(["show", SQUARE, "--trace", str(damaged)]) == 0, name
+        err = capsys.readouterr().err
+        assert f"{damaged}:4: " in err and "line skipped" in err and "internal error" not in err, err
+    first = tmp_path / "first.jsonl"
+    first.write_bytes(b"\xff\n" + b"".join(lines[1:]))
+    assert main(["show", SQUARE, "--trace", str(first)]) == 2
+    assert capsys.readouterr().err.startswith(f"istallion: {first}:1: not an iStallion trace: not JSON (")
+    listed = tmp_path / "list.jsonl"
+    listed.write_text("[1, 2]\n")
+    assert main(["show", SQUARE, "--trace", str(listed)]) == 2
+    assert capsys.readouterr().err.strip() == (
+        f"istallion: {listed}:1: not an iStallion trace: the first line is not a start line")
+
+
+def test_a_run_with_substitutions_is_shown_with_the_same_rules(tmp_path, capsys):
+    mission = tmp_path / "m.yaml"
+    mission.write_text("mission: m\nsubtrees:\n  pause: {sequence: {children: [{wait: {seconds: 0.1}}, "
+                       "{wait: {seconds: 0.1}}]}}\nroot:\n  sequence:\n    children:\n      - subtree: pause\n"
+                       "      - wait: {name: last, seconds: 0.1}\n")
+    rules = tmp_path / "rules.yaml"
+    rules.write_text("substitutions:\n  - name: pause\n    with: {test: {result: SUCCESS, after_s: 0.1}}\n")
+    out = tmp_path / "o"
+    assert main(["sim", str(mission), "--substitute", str(rules), "--out", str(out)]) == 0
+    trace = str(out / "trace.jsonl")
+    capsys.readouterr()
+    assert main(["show", str(mission), "--trace", trace]) == 2
+    assert capsys.readouterr().err.rstrip().endswith(
+        f"(the run replaced nodes with --substitute {rules}: give it to show too)")
+    assert main(["show", str(mission), "--trace", trace, "--substitute", str(rules)]) == 0
+    shown = capsys.readouterr().out.splitlines()
+    assert shown[1:] == ["{-} sequence  [SUCCESS]",
+                         "    --> pause [test] {after_s: 0.1}  [SUCCESS] — test node: SUCCESS",
+                         f"    --> last [wait] {{seconds: 0.1}}  [SUCCESS] — {shown[-1].split('— ')[1]}"]
