@@ -39,7 +39,8 @@ def cmd_coverage(args, registry) -> int:
     else:
         print("\n".join(table(cov)))
     if cov["fraction"] < args.min:
-        print(f"coverage {cov['fraction']:.2f} is below --min {args.min:g}", file=sys.stderr)
+        print(f"coverage {cov['fraction']:.4g} ({cov['ticked']} of {cov['total']} nodes) is below "
+              f"--min {args.min:g}", file=sys.stderr)
         return EXIT_FAILED
     return EXIT_OK
 

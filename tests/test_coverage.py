@@ -78,7 +78,10 @@ def test_nodes_never_ticked_fail_min(tmp_path, capsys):
     assert main(["coverage", str(out / "trace.jsonl"), "--min", "0.9"]) == 1
     captured = capsys.readouterr()
     assert "never ticked: fallback" in captured.out
-    assert "coverage 0.67 is below --min 0.9" in captured.err
+    assert "coverage 0.6667 (2 of 3 nodes) is below --min 0.9" in captured.err
+    # a --min just above the fraction is not shown as the fraction itself
+    assert main(["coverage", str(out / "trace.jsonl"), "--min", "0.67"]) == 1
+    assert "coverage 0.6667 (2 of 3 nodes) is below --min 0.67" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("what, message", [
