@@ -14,7 +14,7 @@ import sys
 from dataclasses import dataclass
 
 from .config import TOP_KEYS as ROBOT_KEYS, RobotConfig, load_robot_config
-from .entries import FIELD_SIZE_KEY
+from .entries import FIELD_SIZE_KEY, parse_field_size
 from .errors import EXIT_BAD_INPUT, EXIT_OK, IStallionError, OutputError, SourceError, SourceErrors, sorted_errors
 from .faults import check_nodes, load_faults
 from .includes import REPO, SHIPPED, resolve_include, shipped
@@ -286,14 +286,14 @@ def check_combination(mission, config, *, instructions=None, world=None, world_l
     """
     errors = _missing_modules(mission, config)
     values, source = dict(mission.blackboard), {}  # source: key -> "from FILE" when not the mission's
-    if world is not None:
-        for key, value in _world_hints(world).items():
-            if key in values:
-                values[key], source[key] = value, f"from {world_label}"
+    hints = _world_hints(world) if world is not None else {}
+    for key, value in hints.items():
+        if key in values:
+            values[key], source[key] = value, f"from {world_label}"
     given: dict = {}
     if instructions is not None:
         given, problems = instructions.check(mission)
-        errors += problems
+        errors += problems + _against_world(instructions, given, hints, world_label)
         for key, value in given.items():
             values[key], source[key] = value, f"from {instructions.path}"
     errors += _refs_fit(mission, values, source, instructions, given)
@@ -302,6 +302,49 @@ def check_combination(mission, config, *, instructions=None, world=None, world_l
     if errors:
         raise SourceErrors(sorted_errors(errors))
     return given
+
+
+# what a simulated world is, not what a mission chooses: instructions that say otherwise are for another field
+WORLD_FACTS = (FIELD_SIZE_KEY, "start_corner")
+
+
+def _against_world(instructions, given: dict, hints: dict, world_label: str) -> list[SourceError]:
+    """Instructions whose field size or start corner is not the simulated world's: the run would
+    localize and plan on a field that is not there (the instructions' value would win)."""
+    out = []
+    for key in WORLD_FACTS:
+        if key not in given or hints.get(key) is None or not _could_be(key, given[key]):
+            continue   # a value no field could have is reported as that, where the mission reads it
+        if not _same(given[key], hints[key]):
+            out.append(instructions.wheres[key].error(
+                f"'{key}' = {_number_text(given[key])} is not the simulated world's {_number_text(hints[key])} "
+                f"(from {world_label}): these instructions are for another field"))
+    return out
+
+
+def _number_text(value) -> str:
+    """12 and 12.0 alike: [12, 12]."""
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_number_text(v) for v in value) + "]"
+    return f"{value:g}" if isinstance(value, (int, float)) and not isinstance(value, bool) else _show(value)
+
+
+def _could_be(key: str, value) -> bool:
+    """Whether a field could have this field size or start corner."""
+    if key == FIELD_SIZE_KEY:
+        try:
+            parse_field_size(value)
+        except ValueError:
+            return False
+        return True
+    return value in (0, 1, 2, 3) and not isinstance(value, bool)
+
+
+def _same(a, b) -> bool:
+    """Equal as numbers (a list element by element): [12, 12] is (12.0, 12.0)."""
+    if isinstance(a, (list, tuple)) and isinstance(b, (list, tuple)):
+        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b))
+    return a == b
 
 
 def _missing_modules(mission, config) -> list[SourceError]:

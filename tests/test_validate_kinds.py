@@ -96,8 +96,10 @@ def test_competition_with_bad_instructions_names_the_file_not_mavlink(tmp_path, 
 def test_good_combinations_validate(capsys):
     m = os.path.join(ROOT, "missions")
     assert main(["validate", f"{m}/competition.yaml", "--robot", f"{m}/robots/sim.yaml",
-                 "--field", f"{m}/fields/corner2.yaml", "--instructions", f"{m}/instructions/default.yaml"]) == 0
+                 "--field", f"{m}/fields/default.yaml", "--instructions", f"{m}/instructions/default.yaml"]) == 0
     assert capsys.readouterr().out.strip().endswith("competition.yaml: ok")
+    assert main(["validate", f"{m}/competition.yaml", "--robot", f"{m}/robots/sim.yaml",
+                 "--field", f"{m}/fields/corner2.yaml"]) == 0, capsys.readouterr().err
     assert main(["validate", "-q", f"{m}/waypoints.yaml", "--robot", f"{m}/robots/sim-link.yaml",
                  "--instructions", f"{m}/instructions/waypoints.yaml"]) == 0, capsys.readouterr().err
 

@@ -1,0 +1,3 @@
+field:
+  size_tiles: [6, 6]
+  start_corner: 2

@@ -1,0 +1,3 @@
+parameters:
+  field_size: [12, 12]
+  start_corner: 0

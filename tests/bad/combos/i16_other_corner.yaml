@@ -1,0 +1,2 @@
+parameters:
+  start_corner: 0
