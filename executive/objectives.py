@@ -81,6 +81,7 @@ class Facts:
     home: tuple | None = None        # (x_cm, y_cm) of the start corner's crossing, when known
     blackboard: dict = field(default_factory=dict)
     limit: dict | None = None        # {limit_s, hit, at_s, ...} when the mission has a time limit
+    tree_ended: bool = True          # False when the run was stopped (Ctrl-C, --max-time) with the tree running
 
 
 def home_point(corner, field_size, tile_cm: float = TILE_CM) -> tuple | None:
@@ -157,9 +158,12 @@ def _pose_error(f: Facts):
 
 
 def _time(f: Facts):
+    if not f.tree_ended:
+        return None, f"the run was stopped at {f.end_s:.1f} s, before the tree ended"
     limit = f.limit or {}
-    if limit.get("hit"):
-        return round(float(limit["at_s"]), 3), f"the time limit of {limit['limit_s']:g} s ran out"
+    if limit.get("hit"):   # the value is still when the tree ended: its on_timeout ran past the limit
+        return round(f.end_s, 3), (f"the time limit of {limit['limit_s']:g} s ran out at {float(limit['at_s']):.1f} s, "
+                                   f"the tree ended at {f.end_s:.1f} s")
     return round(f.end_s, 3), f"ended at {f.end_s:.1f} s"
 
 

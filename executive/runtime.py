@@ -434,7 +434,8 @@ class Runner:
                       pose_true=self.truth.as_dict() if self.truth else None,
                       pose_est=self.est.as_dict() if self.est else None,
                       home=home_point(corner, size, layout.get("tile_cm") or TILE_CM), blackboard=board,
-                      limit=limit.record() if limit else None)
+                      limit=limit.record() if limit else None,
+                      tree_ended=self.root.status in (Status.SUCCESS, Status.FAILURE))  # not stopped
         self.facts = facts
         judged = judge(self.objectives, facts)
         _, self.reason = verdict(self.status == Status.SUCCESS, self.reason, judged)

@@ -1,4 +1,6 @@
 """Objectives: declared in the mission, checked by the loader, judged from the facts of a run."""
+import json
+
 import pytest
 
 from executive.errors import SourceErrors
@@ -100,7 +102,9 @@ def test_without_ground_truth_truth_objectives_are_unknown_never_met():
 def test_a_hit_time_limit_never_meets_the_time_objective():
     limit = {"limit_s": 60.0, "hit": True, "at_s": 60.0}
     r = judge([Objective("time", 60.0)], facts(end_s=75.0, limit=limit))[0]
-    assert r["met"] is False and r["value"] == 60.0 and "ran out" in r["text"]
+    # the value is when the tree ended (its on_timeout ran on), so the line never reads "60 s (at most 60 s) NOT MET"
+    assert r["met"] is False and r["value"] == 75.0
+    assert r["text"] == "time: the time limit of 60 s ran out at 60.0 s, the tree ended at 75.0 s, required at most 60 s"
     r = judge([Objective("time", 60.0)], facts(end_s=59.0, limit={"limit_s": 60.0, "hit": False}))[0]
     assert r["met"] is True
 
@@ -174,3 +178,20 @@ def test_the_verdict_of_a_run():
     assert verdict(True, "mission complete", missed) == (
         False, "mission complete, but objectives not met: back_home: 12 cm")
     assert verdict(False, "'fire' failed", missed) == (False, "'fire' failed")
+
+
+def test_a_run_stopped_with_the_tree_running_does_not_meet_or_miss_the_time_objective():
+    r = judge([Objective("time", 300.0)], facts(end_s=2.36, tree_ended=False))[0]
+    assert r["met"] is None and r["value"] is None
+    assert r["text"] == "time: unknown (the run was stopped at 2.4 s, before the tree ended)"
+
+
+def test_a_hard_stop_leaves_the_time_objective_unknown_in_the_summary(tmp_path, capsys):
+    from executive.cli import main
+
+    mission = tmp_path / "m.yaml"
+    mission.write_text("mission: m\nobjectives: {time: {within_s: 300}}\nroot: {wait: {seconds: 100}}\n")
+    assert main(["sim", str(mission), "--max-time", "2", "--out", str(tmp_path / "o")]) == 1
+    assert "objective time                 ?  (at most 300 s)   unknown" in capsys.readouterr().out
+    summary = json.loads((tmp_path / "o" / "summary.json").read_text())
+    assert [(o["name"], o["met"]) for o in summary["objectives"]] == [("time", None)]
