@@ -75,6 +75,11 @@ def _check_output(trace: str, out_path: str) -> None:
         raise BadOutput(f"{out_path}: cannot write: is a directory (give a file name, e.g. run.mcap)")
     if os.path.exists(out_path) and os.path.exists(trace) and os.path.samefile(trace, out_path):
         raise BadOutput(f"{out_path}: cannot write: it is the trace itself")
+    if os.path.exists(out_path) and not os.path.isfile(out_path):
+        # a device (/dev/full, /dev/null), a pipe or a socket: replacing it with the written
+        # file (os.replace) would destroy it, and writing into it keeps no file
+        raise BadOutput(f"{out_path}: cannot write: not a regular file (a device, a pipe or a socket); "
+                        f"give a file name, e.g. run.mcap")
 
 
 def _cannot_write(out_path: str, exc: OSError) -> str:

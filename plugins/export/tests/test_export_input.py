@@ -1,7 +1,9 @@
 """`istallion export` on real traces, and on bad input: one clear line that says where, exit 2,
 no traceback, and no output file left behind."""
 import json
+import os
 import pathlib
+import stat
 import subprocess
 import sys
 
@@ -163,6 +165,17 @@ def test_the_trace_itself_as_the_output(capsys, tmp_path):
     assert export(trace, trace) == 2
     assert "is the trace itself" in capsys.readouterr().err
     assert trace.read_bytes() == FIELD_RUN.read_bytes()
+
+
+def test_an_output_that_is_not_a_regular_file_is_left_alone(capsys, tmp_path):
+    """A FIFO (as a device such as /dev/full or /dev/null) must not be replaced by the file."""
+    fifo = tmp_path / "pipe.mcap"
+    os.mkfifo(fifo)
+    assert export(FIELD_RUN, fifo) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and "not a regular file" in err, err
+    assert stat.S_ISFIFO(os.lstat(fifo).st_mode)
+    assert not (tmp_path / "pipe.mcap.part").exists()
 
 
 def test_usage_errors_exit_2_and_help_exits_0(capsys):
