@@ -749,6 +749,8 @@ def main(argv=None):
     args = parser.parse_args(argv)
     if not args.watchdog > 0:
         parser.error("--watchdog must be > 0")
+    if not 0 <= args.port <= 65535:   # else bind() raises OverflowError: a traceback
+        parser.error("--port must be 0 to 65535, got {}".format(args.port))
     root = args.fake_sysfs
     atexit.register(stop_every_motor, root)
     signals = _Signals()

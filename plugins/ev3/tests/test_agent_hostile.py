@@ -172,3 +172,15 @@ def test_a_line_longer_than_the_limit_is_refused_and_the_client_dropped(agent):
     assert _first_line(client.sock) is None          # then the connection is closed
     assert agent.speeds_become_zero(0.2) is not None  # and the motors stopped at once
     assert agent.raw_client().ask({"op": "ping"})["ok"]   # the next client is served
+
+
+@pytest.mark.parametrize("port", ["70000", "-1"])
+def test_a_port_out_of_range_is_one_line_not_a_traceback(port, tmp_path):
+    import subprocess
+    import sys
+    from pathlib import Path
+    agent = Path(__file__).resolve().parents[1] / "brick_agent.py"
+    done = subprocess.run([sys.executable, str(agent), "--port", port, "--fake-sysfs", str(tmp_path)],
+                          capture_output=True, text=True, timeout=30)
+    assert done.returncode == 2, done.stderr
+    assert "Traceback" not in done.stderr and "--port must be 0 to 65535" in done.stderr, done.stderr
