@@ -142,6 +142,19 @@ def test_a_bad_min_success_is_one_line(tmp_path, capsys, value):
     assert len(err) == 1 and "--min-success" in err[0] and "between 0 and 1" in err[0]
 
 
+@pytest.mark.parametrize("args, words", [
+    (["-n", "99999999999999999999"], "-n must be at most"),          # used to build 10^20 specs: 20 GB, deaf to SIGTERM
+    (["-n", "2", "--seed", "-5"], "--seed"),                          # used to run: every trial a ValueError, exit 1
+    (["-n", "3", "--seed", str(2 ** 63 - 2)], "--seed"),              # used to run 2 trials, then exit 3
+])
+def test_trial_count_and_seeds_are_checked_before_any_trial(tmp_path, capsys, args, words):
+    rc = main(["sweep", SQUARE, "--robot", MINIMAL, "--out", str(tmp_path / "out"), "-q", *args])
+    assert rc == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and words in err[0], err
+    assert not (tmp_path / "out").exists()
+
+
 def test_min_success_is_in_the_help(capsys):
     with pytest.raises(SystemExit):
         main(["sweep", "--help"])
