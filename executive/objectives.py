@@ -111,7 +111,9 @@ def _judge_one(o: Objective, facts: Facts) -> dict:
     value, detail = _MEASURE[o.name](facts)
     if value is None:
         return {**out, "text": f"{o.name}: unknown ({detail})"}
-    met = value >= required if kind.op == "≥" else value <= required
+    met = value >= required if kind.op == "≥" else value <= required   # the measured value, not the shown one
+    if o.name in _SHOWN_DIGITS:
+        value = round(value, _SHOWN_DIGITS[o.name])
     if o.name == "time" and (facts.limit or {}).get("hit"):
         met = False
     unit = f" {kind.bound.unit}" if kind.bound.unit else ""
@@ -146,14 +148,14 @@ def _collisions(f: Facts):
 def _back_home(f: Facts):
     if f.home is None or not f.pose_true:
         return None, "the start corner is not known" if f.home is None else "no true pose"
-    d = round(Pose(**f.pose_true).distance_to(Pose(*f.home)), 2)
+    d = Pose(**f.pose_true).distance_to(Pose(*f.home))
     return d, f"ended {d:.1f} cm from the start corner's crossing"
 
 
 def _pose_error(f: Facts):
     if not f.pose_true or not f.pose_est:
         return None, "no pose estimate" if f.pose_true else "no true pose"
-    d = round(Pose(**f.pose_true).distance_to(Pose(**f.pose_est)), 2)
+    d = Pose(**f.pose_true).distance_to(Pose(**f.pose_est))
     return d, f"the estimate ended {d:.1f} cm from the truth"
 
 
@@ -162,11 +164,13 @@ def _time(f: Facts):
         return None, f"the run was stopped at {f.end_s:.1f} s, before the tree ended"
     limit = f.limit or {}
     if limit.get("hit"):   # the value is still when the tree ended: its on_timeout ran past the limit
-        return round(f.end_s, 3), (f"the time limit of {limit['limit_s']:g} s ran out at {float(limit['at_s']):.1f} s, "
+        return f.end_s, (f"the time limit of {limit['limit_s']:g} s ran out at {float(limit['at_s']):.1f} s, "
                                    f"the tree ended at {f.end_s:.1f} s")
-    return round(f.end_s, 3), f"ended at {f.end_s:.1f} s"
+    return f.end_s, f"ended at {f.end_s:.1f} s"
 
 
+# the judged value is recorded rounded (cm to 0.01, s to 0.001); it is compared with its bound unrounded
+_SHOWN_DIGITS = {"back_home": 2, "pose_error": 2, "time": 3}
 _MEASURE = {"hits": _hits, "collisions": _collisions, "back_home": _back_home, "pose_error": _pose_error,
             "time": _time}
 assert set(_MEASURE) == set(KINDS)

@@ -195,3 +195,11 @@ def test_a_hard_stop_leaves_the_time_objective_unknown_in_the_summary(tmp_path, 
     assert "objective time                 ?  (at most 300 s)   unknown" in capsys.readouterr().out
     summary = json.loads((tmp_path / "o" / "summary.json").read_text())
     assert [(o["name"], o["met"]) for o in summary["objectives"]] == [("time", None)]
+
+
+def test_a_distance_is_compared_unrounded_and_recorded_rounded():
+    # 0.2012 cm used to be rounded to 0.2 first, and met a bound of 0.2
+    est = {"x_cm": 30.0, "y_cm": 30.2012, "theta_deg": 0.0}
+    r = judge([Objective("pose_error", 0.2)], facts(pose_true={"x_cm": 30.0, "y_cm": 30.0, "theta_deg": 0.0},
+                                                     pose_est=est))[0]
+    assert r["met"] is False and r["value"] == 0.2
