@@ -14,6 +14,7 @@ Exit codes: 0 done / accepted, 1 refused, failed, or no answer, 2 bad input.
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 import time
 
@@ -109,6 +110,29 @@ _SEVERITY_NAMES = {0: "emergency", 1: "alert", 2: "critical", 3: "error", 4: "wa
 
 # ---- the command line ------------------------------------------------------------------
 
+def _seconds(text: str) -> float:
+    """A wait in seconds: a finite number above 0 (nan would wait forever)."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"seconds, a number above 0, got {text!r}")
+    return value
+
+
+def _whole_number(lo: int, hi: int, what: str):
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            value = lo - 1
+        if not lo <= value <= hi:
+            raise argparse.ArgumentTypeError(f"{what}, a whole number {lo} to {hi}, got {text!r}")
+        return value
+    return parse
+
+
 def build_parser() -> argparse.ArgumentParser:
     def connection(p, suppress: bool):
         d = (lambda v: argparse.SUPPRESS) if suppress else (lambda v: v)
@@ -117,8 +141,9 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--key-env", default=d(DEFAULT_KEY_ENV), dest="key_env",
                        help=f"environment variable with the signing key (default {DEFAULT_KEY_ENV})")
         p.add_argument("--key-file", default=d(None), dest="key_file", help="file with the signing key")
-        p.add_argument("--system", type=int, default=d(1), help="the robot's MAVLink system id (default 1)")
-        p.add_argument("--timeout", type=float, default=d(10.0),
+        p.add_argument("--system", type=_whole_number(1, 255, "a MAVLink system id"), default=d(1),
+                       help="the robot's MAVLink system id (default 1)")
+        p.add_argument("--timeout", type=_seconds, default=d(10.0),
                        help="seconds to wait for the robot's first HEARTBEAT (default 10)")
 
     p = argparse.ArgumentParser(prog="istallion gcs", description="A small MAVLink 2 ground station for an "
@@ -140,7 +165,7 @@ def build_parser() -> argparse.ArgumentParser:
     add("stop", "end the run: motors stopped, the run ends (disarm)")
     add("estop", "emergency stop (DO_FLIGHTTERMINATION): motors stopped at once, the run fails")
     f = add("fire", "fire balls now (MAV_CMD_USER_1)")
-    f.add_argument("count", nargs="?", type=int, default=1)
+    f.add_argument("count", nargs="?", type=_whole_number(1, 255, "balls to fire"), default=1)
     w = add("watch", "a live line of status and the robot's messages until the mission ends")
     w.add_argument("--forever", action="store_true", help="keep watching after the mission ended")
     add("params", "list the parameters")

@@ -214,3 +214,16 @@ def test_a_bad_url_in_a_robot_config_says_where(tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert err == [f"{robot}:6:10: link 'mavlink': 'url' '127.0.0.1:14550': no scheme: did you mean "
                    "udpout:127.0.0.1:14550 (or udpin:127.0.0.1:14550 to listen)?"]
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["--timeout", "nan", "params"], "argument --timeout: seconds, a number above 0, got 'nan'"),  # waited forever
+    (["--timeout", "-1", "params"], "argument --timeout: seconds, a number above 0, got '-1'"),
+    (["params", "--timeout", "0"], "argument --timeout: seconds, a number above 0, got '0'"),
+    (["--system", "300", "params"], "argument --system: a MAVLink system id, a whole number 1 to 255, got '300'"),
+    (["fire", "-3"], "argument count: balls to fire, a whole number 1 to 255, got '-3'"),
+])
+def test_bad_numbers_are_usage_errors_before_anything_is_sent(capsys, argv, words):
+    assert gcs_main(argv) == 2
+    err = capsys.readouterr().err
+    assert words in err and "Traceback" not in err, err
