@@ -18,9 +18,9 @@ import math
 import sys
 import time
 
-from executive import SourceErrors, load_instructions
+from executive import SourceErrors, did_you_mean, load_instructions
 
-from .gcs_client import GCSError, GroundStation, item_record
+from .gcs_client import GCSError, GCSTimeout, GroundStation, item_record
 from .keys import DEFAULT_KEY_ENV, SigningKeyError, load_signing_key
 from .params import decode_param_value
 from .telemetry import ENDED_STATES
@@ -252,11 +252,29 @@ def _mission(gcs, args, out) -> None:
         out.write(f"{seq:3d} {what}\n")
 
 
+def _one_param(gcs, args, out) -> None:
+    """get / set NAME: the value the robot answered. A vehicle ignores a name it does not have
+    (the MAVLink parameter protocol), so on no answer its list says whether that was why."""
+    name = args.name.upper()
+    try:
+        value = gcs.get_param(name) if args.action == "get" else gcs.set_param(name, args.value)
+    except GCSTimeout:
+        try:
+            names = list(gcs.fetch_params())
+        except GCSError:
+            names = None
+        if names and name not in names:
+            raise BadInput(f"{args.action}: the robot has no parameter {name}{did_you_mean(name, names)} "
+                           f"('istallion gcs params' lists them)") from None
+        raise
+    out.write(f"{name} {value:g}\n")
+
+
 # actions that print what the robot answered
 QUERIES = {
     "params": _params,
-    "get": lambda gcs, args, out: out.write(f"{args.name.upper()} {gcs.get_param(args.name):g}\n"),
-    "set": lambda gcs, args, out: out.write(f"{args.name.upper()} {gcs.set_param(args.name, args.value):g}\n"),
+    "get": _one_param,
+    "set": _one_param,
     "mission": _mission,
 }
 # commands: "accepted" once the robot ACKed them

@@ -227,3 +227,21 @@ def test_bad_numbers_are_usage_errors_before_anything_is_sent(capsys, argv, word
     assert gcs_main(argv) == 2
     err = capsys.readouterr().err
     assert words in err and "Traceback" not in err, err
+
+
+def test_gcs_get_and_set_of_a_name_the_robot_lacks_say_so(tmp_path, capsys):
+    run = SimRun(tmp_path)                          # held: waiting for MISSION_START
+    url = f"udpout:127.0.0.1:{run.port}"
+    try:
+        codes = [gcs_main(["set", "BALS", "1", "--url", url, "--timeout", "10"]),
+                 gcs_main(["get", "balls", "--url", url, "--timeout", "10"])]
+    finally:
+        run.runner.request_stop("test over")
+        run.wait()
+    assert codes == [2, 0]
+    captured = capsys.readouterr()
+    err = [line for line in captured.err.splitlines() if line.startswith("istallion gcs:")]
+    # it used to be "set: no answer from the vehicle in 3 s", exit 1
+    assert err == ["istallion gcs: set: the robot has no parameter BALS (did you mean 'BALLS'?) "
+                   "('istallion gcs params' lists them)"]
+    assert captured.out.startswith("BALLS ")
