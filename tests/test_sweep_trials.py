@@ -161,3 +161,13 @@ def test_min_success_is_in_the_help(capsys):
     out = " ".join(capsys.readouterr().out.split())
     assert "--min-success" in out and "exit 1" in out and "0.95" in out
     assert "--randomize" in out
+
+
+def test_a_hardware_config_is_refused_without_the_sim_only_hint(tmp_path, capsys):
+    ev3 = os.path.join(ROOT, "missions", "robots", "ev3.yaml")
+    assert main(["sweep", SQUARE, "--robot", ev3, "-n", "1", "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err.strip()
+    # it used to say "add --fake-sysfs", an option sweep does not have
+    assert err.endswith("'istallion sweep' needs a simulated driver; this config uses 'ev3' "
+                        "(a sweep runs on the simulator only: e.g. --robot missions/robots/sim.yaml)"), err
+    assert "--fake-sysfs" not in err and not (tmp_path / "out").exists()
