@@ -120,6 +120,8 @@ def open_target(path: str, poll_s: float = 0.1, wait: bool = False, snapshot_eve
         if os.path.isfile(trace):
             return TraceTarget(trace, poll_s, snapshot_every=snapshot_every)
         raise TargetError(f"{path}: neither a sweep folder (no sweep.json) nor a run folder (no trace.jsonl)")
+    if os.path.basename(path) == "sweep.json" and os.path.isfile(path):   # the sweep's own file: its folder
+        return SweepTarget(os.path.dirname(path) or ".", poll_s, snapshot_every)
     return TraceTarget(path, poll_s, wait, snapshot_every)
 
 

@@ -57,3 +57,11 @@ def test_the_listing_page_is_served(serve, sweep_dir):
         assert b'data-role="sweep"' in resp.read()
     with pytest.raises(urllib.error.HTTPError):
         urllib.request.urlopen(f"{url}api/state", timeout=10)
+
+
+def test_the_sweeps_own_file_shows_its_folder(serve, sweep_dir):
+    # it used to be read as a trace: "not an iStallion trace: not JSON"
+    url = serve(sweep_dir / "sweep.json")
+    assert get_json(f"{url}api/info")[1]["mode"] == "sweep"
+    code, listing = get_json(f"{url}api/sweep")
+    assert code == 200 and [t["trace"] for t in listing["trials"]] == ["trial/1/", None]
