@@ -217,6 +217,8 @@ def run_mission(args, registry, simulate: bool) -> int:
     if seed is None and "seed" in config.modules["driver"].settings:
         seed = config.modules["driver"].settings["seed"]
     out = args.out or os.path.join("out", os.path.splitext(os.path.basename(args.mission))[0])
+    if getattr(args, "monitor", None) is not None:
+        parse_monitor_address(args.monitor)   # a bad address before the output folder is made
     check_out(out)
     trace_path = os.path.join(out, "trace.jsonl")
     monitor = _start_monitor(args, registry, trace_path)

@@ -125,3 +125,12 @@ def test_without_the_monitor_plugin_it_says_so(tmp_path, capsys, monkeypatch):
     assert rc == 2 and len(err.strip().splitlines()) == 1 and "is not installed" in err
     assert "--monitor 0: the monitor plugin" in err
     assert not (tmp_path / "out" / "trace.jsonl").exists()
+
+
+def test_a_bad_monitor_address_makes_no_output_folder(tmp_path, capsys):
+    mission = tmp_path / "m.yaml"
+    mission.write_text(MISSION)
+    out = tmp_path / "new"
+    assert main(["sim", str(mission), "--robot", ROBOT, "--monitor", "abc:def", "--out", str(out)]) == 2
+    assert "--monitor abc:def: give [HOST:]PORT" in capsys.readouterr().err
+    assert not out.exists()   # it used to be left behind, empty
