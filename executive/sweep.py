@@ -689,7 +689,9 @@ def _progress(total: int, enabled: bool):
     try:
         from tqdm import tqdm
 
-        return tqdm(total=total, disable=not enabled, unit="trial", file=sys.stderr, dynamic_ncols=True)
+        # on a terminal only, as sim's progress line: a pipe or a log file gets no bar redrawn in it
+        return tqdm(total=total, disable=not (enabled and sys.stderr.isatty()), unit="trial", file=sys.stderr,
+                    dynamic_ncols=True)
     except ImportError:  # pragma: no cover
         class _Null:
             def update(self, n):

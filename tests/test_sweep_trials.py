@@ -171,3 +171,10 @@ def test_a_hardware_config_is_refused_without_the_sim_only_hint(tmp_path, capsys
     assert err.endswith("'istallion sweep' needs a simulated driver; this config uses 'ev3' "
                         "(a sweep runs on the simulator only: e.g. --robot missions/robots/sim.yaml)"), err
     assert "--fake-sysfs" not in err and not (tmp_path / "out").exists()
+
+
+def test_the_progress_bar_is_drawn_on_a_terminal_only(tmp_path, capfd):
+    # a pipe or a log file used to get tqdm's bar, redrawn line after line
+    assert main(["sweep", SQUARE, "--robot", MINIMAL, "-n", "2", "--out", str(tmp_path / "out")]) in (0, 1)
+    err = capfd.readouterr().err
+    assert "trial/s" not in err and "%|" not in err, err
