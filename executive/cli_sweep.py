@@ -43,7 +43,8 @@ def _sweep(args, registry, stop) -> int:
     specs = [TrialSpec(os.path.abspath(args.mission), os.path.abspath(robot), args.seed + i, trial_overrides,
                        _abspath(field), trace_dir=os.path.abspath(out), keep_traces=args.keep_traces,
                        max_error_cm=args.max_error_cm, min_hits=args.min_hits,
-                       substitute=_abspath(args.substitute), faults=_abspath(args.faults),
+                       substitute=_abspath(args.substitute), substitute_as=args.substitute,
+                       faults=_abspath(args.faults),
                        running_flag=sweep_running_flag(os.path.abspath(out))) for i in range(args.n)]
     check_out(out)  # a folder that cannot take sweep.json: one line, exit 2, before any trial runs
     prune_traces(out, [])  # an older sweep's traces in this folder would be taken for this one's

@@ -272,9 +272,11 @@ def _named(raw) -> bool:
     return isinstance(body, dict) and "name" in body
 
 
-def substitutions_file(path: str | None, mission, registry):
-    """`--substitute FILE` applied to a loaded mission (None: the mission as it is)."""
+def substitutions_file(path: str | None, mission, registry, shown: str | None = None):
+    """`--substitute FILE` applied to a loaded mission (None: the mission as it is); `shown`:
+    the file as the trace names it, when not `path` (a sweep's trial reads the absolute path
+    and names the file as the command line gave it, as the trial's reproduce command does)."""
     if path is None:
         return mission
-    return apply_rules(mission, load_rules(path), registry, path)
+    return apply_rules(mission, load_rules(path), registry, shown or path)
 

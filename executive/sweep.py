@@ -41,6 +41,7 @@ class TrialSpec:
     trace_dir: str | None = None
     keep_traces: bool = False  # keep every trial's trace, not only the failed trials' ones
     substitute: str | None = None  # substitution rules applied to the mission (executive/substitute.py)
+    substitute_as: str | None = None  # that file as the command line gave it: the trace names it so
     faults: str | None = None  # a faults file: each trial draws its faults (executive/faults.py)
     # a trial is judged by the mission's objectives (executive/objectives.py): max_error_cm
     # the pose_error bound (None: the mission's, else DEFAULT_MAX_ERROR_CM), min_hits the
@@ -142,13 +143,15 @@ def _loaded(spec: TrialSpec):
     from .faults import load_faults
     from .substitute import substitutions_file
 
-    key = (spec.mission, file_identity(spec.mission), spec.robot, file_identity(spec.robot), spec.substitute or "",
+    key = (spec.mission, file_identity(spec.mission), spec.robot, file_identity(spec.robot),
+           spec.substitute or "", spec.substitute_as or "",
            file_identity(spec.substitute) if spec.substitute else 0, spec.faults or "",
            file_identity(spec.faults) if spec.faults else 0)
     loaded = _LOADED.get(key) if None not in key else None
     if loaded is None:
         registry = default_registry()
-        mission = substitutions_file(spec.substitute, mission_mod.load_mission(spec.mission, registry), registry)
+        mission = substitutions_file(spec.substitute, mission_mod.load_mission(spec.mission, registry), registry,
+                                     spec.substitute_as)
         loaded = (mission, config_mod.load_robot_config(spec.robot, registry),
                   load_faults(spec.faults) if spec.faults else None)
         if None not in key:

@@ -5,6 +5,7 @@ import glob
 import json
 import os
 import re
+import shlex
 
 import pytest
 
@@ -79,6 +80,18 @@ def test_a_sweep_takes_rules_and_reproduces_with_them(tmp_path):
     s = json.loads((out / "sweep.json").read_text())
     assert s["successes"] == 0 and all("'stop' failed" in r["reason"] for r in s["records"])
     assert f"--substitute {rules}" in s["failures"][0]["reproduce"]
+
+
+def test_a_kept_trial_trace_is_what_its_reproduce_command_writes(tmp_path, monkeypatch):
+    # run from the rules' folder with a relative path: the trace named the sweep's absolute path
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "r.yaml").write_text("substitutions:\n  - name: stop\n    with: {test: {result: FAILURE}}\n")
+    assert main(["sweep", SQUARE, "-n", "1", "--jobs", "1", "--robot", MINIMAL, "--out", "sw", "-q",
+                 "--substitute", "r.yaml", "--min-success", "0"]) == 0
+    failure = json.loads((tmp_path / "sw" / "sweep.json").read_text())["failures"][0]
+    main(shlex.split(failure["reproduce"])[1:] + ["--out", "one"])
+    kept = (tmp_path / "sw" / "trials" / str(failure["seed"]) / "trace.jsonl").read_bytes()
+    assert kept == (tmp_path / "one" / "trace.jsonl").read_bytes()
 
 
 
