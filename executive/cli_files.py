@@ -533,7 +533,7 @@ def _validate_runs(args, registry) -> int:
 
 def cmd_show(args, registry) -> int:
     """The tree with each node's type and parameters: text, Graphviz source, or a picture."""
-    from .treeview import ascii_lines, built_names, dot_graph, mission_lines
+    from .treeview import ascii_lines, dot_graph, mission_lines
 
     if args.tick is not None and args.trace is None:
         raise IStallionError("--tick needs --trace TRACE")
@@ -543,7 +543,7 @@ def cmd_show(args, registry) -> int:
                if args.substitute else load_mission(args.mission, registry))
     if args.trace is not None:
         return _show_at_tick(mission, args)
-    names = list(built_names(mission))  # the names the trace, coverage and reasons use
+    names = mission.node_names()  # the names the trace, coverage and reasons use
     tree = ascii_lines(mission.root, names=iter(names))
     extra = mission_lines(mission, iter(names[len(tree):]))
     if args.format == "ascii":

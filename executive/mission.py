@@ -113,6 +113,21 @@ class Mission:
         objectives = [o for o in self.objectives if not (o.name == "time" and o.bound == old)]
         return replace(self, time_limit_s=float(seconds), objectives=with_time_objective(objectives, float(seconds)))
 
+    def node_names(self) -> list[str]:
+        """The name each node of the file gets in the built tree, depth first: the root's
+        nodes, then on_timeout's. A name given twice is `NAME #2` from its second node on, as
+        the trace, coverage, reasons, substitution rules and faults name it."""
+        out: list[str] = []
+
+        def walk(node) -> None:
+            if getattr(node, "spec", None) is not None:   # not the time limit's own wrappers
+                out.append(node.name)
+            for child in node.children:
+                walk(child)
+
+        walk(self.build())
+        return out
+
     def build(self) -> py_trees.behaviour.Behaviour:
         """Fresh py_trees nodes for one run; names made unique for the trace; each
         node's `spec` is the NodeSpec it was built from."""

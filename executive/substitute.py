@@ -101,11 +101,13 @@ class Rule:
     node: object = None        # the replacement node's YAML (checked against the mission)
     node_where: Where | None = None
 
-    def matches(self, spec) -> bool:
+    def matches(self, spec, name: str) -> bool:
+        """Whether the rule takes this node; `name` is its name in the built tree (`NAME #2`
+        for the second node the file names NAME), which a rule may give as well as NAME."""
         if self.match == "name":
-            return spec.name == self.pattern
+            return self.pattern in (spec.name, name)
         if self.match == "glob":
-            return fnmatch.fnmatchcase(spec.name, self.pattern)
+            return fnmatch.fnmatchcase(spec.name, self.pattern) or fnmatch.fnmatchcase(name, self.pattern)
         return spec.type == self.pattern
 
     def describe(self) -> str:
@@ -200,13 +202,18 @@ def apply_rules(mission, rules: list[Rule], registry, source: str):
     mission = replace(mission, requires=set(mission.requires), requires_at=dict(mission.requires_at))
     errors: list = []
     done: list[dict] = []
+    names = mission.node_names()
+    position = [0]   # where the visit is in `names` (depth first, as they are listed)
 
     def visit(spec: NodeSpec) -> NodeSpec:
+        name = names[position[0]]
         for k, rule in enumerate(rules):
-            if rule.matches(spec):
-                done.append({"rule": k + 1, "match": rule.describe(), "node": spec.name,
+            if rule.matches(spec, name):
+                position[0] += len(_specs(spec))   # the replaced node's own nodes are not visited
+                done.append({"rule": k + 1, "match": rule.describe(), "node": name,
                              "with": "test" if rule.test is not None else _node_type(rule.node)})
                 return _replacement(spec, rule, mission, registry, errors, parse_node, NodeSpec)
+        position[0] += 1
         if spec.children:
             return replace(spec, children=[visit(c) for c in spec.children])
         return spec
@@ -218,7 +225,7 @@ def apply_rules(mission, rules: list[Rule], registry, source: str):
     used = {d["rule"] for d in done}
     for k, rule in enumerate(rules):
         if k + 1 not in used:
-            errors.append(rule.where.error(_unused(k, rule, rules, mission)))
+            errors.append(rule.where.error(_unused(k, rule, rules, mission, names)))
     if errors:
         raise SourceErrors(sorted_errors(errors))
     return replace(mission, root=root, on_timeout=on_timeout,
@@ -242,13 +249,13 @@ def _check_test_refs(rule: Rule, mission, errors: list) -> None:
                                            f"mission '{mission.name}' never sets{did_you_mean(ref.key, known)}"))
 
 
-def _unused(k: int, rule: Rule, rules: list[Rule], mission) -> str:
+def _unused(k: int, rule: Rule, rules: list[Rule], mission, names: list[str]) -> str:
     """Why a rule replaced nothing: it matches no node, or only nodes an earlier rule took."""
-    specs = _specs(mission.root)
-    if any(rule.matches(s) for s in specs):
-        first = next(j for j, r in enumerate(rules) if any(r.matches(s) and rule.matches(s) for s in specs))
+    nodes = list(zip(_all_specs(mission), names))
+    if any(rule.matches(s, n) for s, n in nodes):
+        first = next(j for j, r in enumerate(rules) if any(r.matches(s, n) and rule.matches(s, n) for s, n in nodes))
         return f"rule {k + 1} ({rule.describe()}) matches only nodes rule {first + 1} already replaces"
-    options = [s.type for s in specs] if rule.match == "type" else [s.name for s in specs]
+    options = [s.type for s, _ in nodes] if rule.match == "type" else names
     return (f"rule {k + 1} ({rule.describe()}) matches no node of mission "
             f"'{mission.name}'{did_you_mean(rule.pattern, options)}")
 
@@ -257,10 +264,14 @@ def _specs(spec) -> list:
     return [spec] + [s for c in spec.children for s in _specs(c)]
 
 
+def _all_specs(mission) -> list:
+    """The mission's nodes, its time-limit fallback's too, depth first (as Mission.node_names)."""
+    return _specs(mission.root) + (_specs(mission.on_timeout) if mission.on_timeout is not None else [])
+
+
 def mission_node_names(mission) -> list[str]:
-    """The names of a mission's nodes (its time-limit fallback's too), as the file gives them."""
-    specs = _specs(mission.root) + (_specs(mission.on_timeout) if mission.on_timeout is not None else [])
-    return [s.name for s in specs]
+    """The names of a mission's nodes as its built tree has them (a fault starts at one)."""
+    return mission.node_names()
 
 
 def _node_type(raw) -> str:

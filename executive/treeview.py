@@ -50,25 +50,9 @@ def _line(spec: NodeSpec, depth: int, name: str | None = None) -> str:
     return "    " * depth + f"{_symbol(spec)} {name}{kind}" + (f" {{{params}}}" if params else "")
 
 
-def built_names(mission):
-    """The names the built tree gives the mission's nodes (duplicates get `#2`, `#3`, as in the
-    trace, coverage and reasons), depth first: the root's nodes, then on_timeout's."""
-    root = mission.build()
-    out = []
-
-    def walk(node) -> None:
-        if getattr(node, "spec", None) is not None:
-            out.append(node.name)
-        for child in node.children:
-            walk(child)
-
-    walk(root)
-    return iter(out)
-
-
 def ascii_lines(spec: NodeSpec, depth: int = 0, names=None) -> list[str]:
     """One line a node, indented by depth: symbol, name, [type], {parameters}. `names`
-    (built_names) gives each node its name in the built tree."""
+    (an iterator of Mission.node_names()) gives each node its name in the built tree."""
     out = [_line(spec, depth, next(names, None) if names is not None else None)]
     for child in spec.children:
         out += ascii_lines(child, depth + 1, names)

@@ -173,7 +173,7 @@ def test_link_faults_on_a_real_link(tmp_path, fault, lost_in, regained_in, count
     mission.write_text("mission: m\nblackboard: {start_corner: 0}\n"
                        "root: {sequence: {children: [wait_for_start: {}, wait: {seconds: 9}]}}\n")
     ins = tmp_path / "i.yaml"
-    ins.write_text("parameters: {start_corner: 1}\n")
+    ins.write_text("parameters: {start_corner: 0}\n")   # the default field's own corner
     faults = tmp_path / "f.yaml"
     faults.write_text(f"faults:\n  - {fault}\n")
     out = tmp_path / "o"

@@ -115,3 +115,30 @@ def test_the_readme_example_runs_as_written(pytester):
     code = section.split("```python\n", 1)[1].split("```", 1)[0]
     pytester.makepyfile(code.replace('"missions/', f'"{ROOT}/missions/'))
     pytester.runpytest("-p", "no:randomly").assert_outcomes(passed=1)
+
+
+def test_a_rule_takes_one_of_two_same_named_nodes_by_its_trace_name(tmp_path):
+    mission = tmp_path / "m.yaml"
+    mission.write_text("mission: m\nroot:\n  sequence:\n    children:\n      - wait: {seconds: 0.1}\n"
+                       "      - wait: {seconds: 0.2}\n")
+    rules = tmp_path / "r.yaml"
+    rules.write_text("substitutions:\n  - name: 'wait #2'\n    with: {test: {result: FAILURE}}\n")
+    out = tmp_path / "o"
+    # 'wait #2' used to be refused: "matches no node (did you mean 'wait'?)"
+    assert main(["sim", str(mission), "--robot", MINIMAL, "--substitute", str(rules), "--out", str(out)]) == 1
+    start = json.loads((out / "trace.jsonl").read_text().splitlines()[0])
+    assert [(s["node"], s["with"]) for s in start["substitutions"]] == [("wait #2", "test")]
+    kinds = {n[0]: n[1] for n in start["nodes"]}
+    assert kinds["wait"] == "Wait" and kinds["wait #2"] == "TestNode", kinds
+    rules.write_text("substitutions:\n  - name: 'wait #3'\n    with: {test: {result: FAILURE}}\n")
+    assert main(["validate", str(mission), "--robot", MINIMAL, "--substitute", str(rules)]) == 2
+
+
+def test_a_fault_starts_at_one_of_two_same_named_nodes(tmp_path, capsys):
+    mission = tmp_path / "m.yaml"
+    mission.write_text("mission: m\nroot:\n  sequence:\n    children:\n      - wait: {seconds: 0.1}\n"
+                       "      - wait: {seconds: 0.2}\n")
+    faults = tmp_path / "f.yaml"
+    faults.write_text("faults:\n  - {kind: colour_miss, start: {node: 'wait #2'}, duration_s: 0.1}\n")
+    assert main(["validate", str(mission), "--robot", MINIMAL, "--faults", str(faults)]) == 0, \
+        capsys.readouterr().err
