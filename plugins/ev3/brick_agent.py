@@ -751,6 +751,8 @@ def main(argv=None):
         parser.error("--watchdog must be > 0")
     if not 0 <= args.port <= 65535:   # else bind() raises OverflowError: a traceback
         parser.error("--port must be 0 to 65535, got {}".format(args.port))
+    if args.fake_sysfs is not None and not os.path.isdir(args.fake_sysfs):   # else it served no devices
+        parser.error("--fake-sysfs {}: no such folder".format(args.fake_sysfs))
     root = args.fake_sysfs
     atexit.register(stop_every_motor, root)
     signals = _Signals()

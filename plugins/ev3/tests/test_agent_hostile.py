@@ -184,3 +184,15 @@ def test_a_port_out_of_range_is_one_line_not_a_traceback(port, tmp_path):
                           capture_output=True, text=True, timeout=30)
     assert done.returncode == 2, done.stderr
     assert "Traceback" not in done.stderr and "--port must be 0 to 65535" in done.stderr, done.stderr
+
+
+def test_a_fake_sysfs_that_is_not_a_folder_is_one_line(tmp_path):
+    import subprocess
+    import sys
+    from pathlib import Path
+    agent = Path(__file__).resolve().parents[1] / "brick_agent.py"
+    missing = tmp_path / "nowhere"
+    done = subprocess.run([sys.executable, str(agent), "--port", "0", "--fake-sysfs", str(missing)],
+                          capture_output=True, text=True, timeout=30)
+    assert done.returncode == 2, done.stderr   # it used to start and serve no devices
+    assert "--fake-sysfs {}: no such folder".format(missing) in done.stderr and "Traceback" not in done.stderr
