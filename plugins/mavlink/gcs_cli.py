@@ -246,7 +246,10 @@ def _params(gcs, args, out) -> None:
 
 
 def _mission(gcs, args, out) -> None:
-    for seq, item in enumerate(gcs.download_mission()):
+    items = gcs.download_mission()
+    if not items:   # a silent exit 0 read as a hang or a lost answer
+        out.write("no mission items\n")
+    for seq, item in enumerate(items):
         what = (f"waypoint ({item['point'][0]:g}, {item['point'][1]:g}) tiles"
                 if item["kind"] == "waypoint" else f"fire {item['count']}")
         out.write(f"{seq:3d} {what}\n")

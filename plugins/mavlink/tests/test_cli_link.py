@@ -245,3 +245,13 @@ def test_gcs_get_and_set_of_a_name_the_robot_lacks_say_so(tmp_path, capsys):
     assert err == ["istallion gcs: set: the robot has no parameter BALS (did you mean 'BALLS'?) "
                    "('istallion gcs params' lists them)"]
     assert captured.out.startswith("BALLS ")
+
+
+def test_gcs_mission_of_a_robot_without_items_says_so(tmp_path, capsys):
+    run = SimRun(tmp_path)                          # held, no mission uploaded
+    try:
+        code = gcs_main(["mission", "--url", f"udpout:127.0.0.1:{run.port}", "--timeout", "10"])
+    finally:
+        run.runner.request_stop("test over")
+        run.wait()
+    assert code == 0 and capsys.readouterr().out == "no mission items\n"   # it printed nothing
