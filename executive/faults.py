@@ -128,14 +128,13 @@ def _fault(item, w: Where, path: str, errors: list) -> FaultSpec | None:
              Setting("duration_s", "any", 1.0), Setting("probability", "float", 1.0, min=0.0, max=1.0)) + KINDS[kind][0]
     checked = check_mapping(item, ports, path, f"fault '{kind}'", where=w)
     errors.extend(checked.errors)
-    if checked.errors:
+    # the start and the duration are checked even after a bad setting: every problem at once
+    duration = _range(item, "duration_s", path, errors)
+    start = _start(item.get("start"), where_value(item, "start", path), path, errors)
+    if checked.errors or duration is None or start is None:
         return None
     v = checked.values
     settings = {p.name: v[p.name] for p in KINDS[kind][0]}
-    duration = _range(item, "duration_s", path, errors)
-    start = _start(item.get("start"), where_value(item, "start", path), path, errors)
-    if duration is None or start is None:
-        return None
     return FaultSpec(v["name"], kind, settings, duration, v["probability"], where=w, **start)
 
 

@@ -194,3 +194,12 @@ def test_a_link_fault_needs_a_robot_with_a_link(tmp_path, capsys):
     err = capsys.readouterr().err
     assert f"{faults}:2:5: fault 'link_loss' acts on the ground-station link, and the robot has none" in err
     assert not (tmp_path / "o" / "trace.jsonl").exists()
+
+
+def test_every_problem_of_a_fault_is_reported_at_once(tmp_path, capsys):
+    faults = tmp_path / "f.yaml"
+    faults.write_text("faults:\n  - {kind: colour_miss, start: {at_s: [10, 5]}, duration_s: -1, probability: 2}\n")
+    assert main(["validate", str(faults)]) == 2
+    err = capsys.readouterr().err.splitlines()
+    # a bad probability used to hide the bad start and duration
+    assert [line.split(": ", 1)[0] for line in err] == [f"{faults}:2:39", f"{faults}:2:61", f"{faults}:2:78"], err
