@@ -138,7 +138,15 @@ def parse_zones(value: Any, name: str = NO_GO_KEY) -> list[Zone]:
         return []
     if not isinstance(value, (list, tuple)):
         raise ValueError(f"{name} must be a list of zones, got {value!r}")
-    return [parse_zone(f"{name}[{k}]", item) for k, item in enumerate(value)]
+    zones, problems = [], []
+    for k, item in enumerate(value):
+        try:
+            zones.append(parse_zone(f"{name}[{k}]", item))
+        except ValueError as exc:   # every bad zone at once, in one line
+            problems.append(str(exc))
+    if problems:
+        raise ValueError("; ".join(problems))
+    return zones
 
 
 # The engine's own entries: every registry has them, so they are checked with or without the plugins that

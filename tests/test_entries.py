@@ -73,3 +73,13 @@ def test_a_refused_field_size_bounds_no_point(tmp_path, capsys, size):
     assert main(["validate", "-q", str(path)]) == 2
     lines = capsys.readouterr().err.splitlines()
     assert len(lines) == 1 and lines[0].startswith(f"{path}:3:15: field_size"), lines
+
+
+def test_every_bad_zone_is_named_at_once():
+    bad = [{"circle": {"center": [1, 1], "radius_cm": -5}}, {"circle": {"center": [2, 2], "radius_cm": 3}},
+           {"polygon": [[0, 0], [1, 1]]}]
+    with pytest.raises(ValueError) as err:
+        parse_zones(bad)
+    # the first bad zone used to hide the others
+    assert str(err.value).startswith("no_go[0].circle.radius_cm must be > 0, got -5; no_go[2]"), err.value
+    assert "no_go[1]" not in str(err.value)
