@@ -415,7 +415,10 @@ class Runner:
             step(f"{_module(m)} finish()", lambda m=m: m.finish(self.status.name, self.reason))
         limit = time_limit_of(root)
         judged = {"success": self.status == Status.SUCCESS and not unmet(self.judged),
-                  "objectives": self.judged, "time_limit": limit.record() if limit else None}
+                  "objectives": self.judged, "time_limit": limit.record() if limit else None,
+                  # the summary's final poses: a stopped run's come a cycle or two after its last tick line
+                  "pose_est": self.est.as_dict() if self.est else None,
+                  "pose_true": self.truth.as_dict() if self.truth else None}
         step("the trace's end line",
              lambda: self.recorder.end(now, self.status.name, self.reason, self.ticks, self.stats, self.errors,
                                        self.coverage.report(), **judged))

@@ -22,8 +22,8 @@ from typing import Any
 
 from .errors import OutputError
 
-VERSION = 4  # 2: `feedback` in tick lines, each node's type and params, `errors` in the end line; 3: `coverage` in the end line;
-# 4: `success`, `objectives` and `time_limit` in the end line
+VERSION = 5  # 2: `feedback` in tick lines, each node's type and params, `errors` in the end line; 3: `coverage` in the end line;
+# 4: `success`, `objectives` and `time_limit` in the end line; 5: `pose_est` and `pose_true` in the end line
 _MISSING = object()
 # a tick line with both poses and nothing else changed (most ticks), without and with its "us",
 # formatted straight to bytes (%a of a number is its repr): one format call and no encode

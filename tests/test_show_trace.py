@@ -118,7 +118,7 @@ def test_bad_trace_files_are_one_line(tmp_path, capsys):
     newer = tmp_path / "newer.jsonl"
     newer.write_text('{"type": "start", "version": 99, "nodes": []}\n')
     assert main(["show", SQUARE, "--trace", str(newer)]) == 2
-    assert "trace format version 99 is newer than this istallion reads (4)" in capsys.readouterr().err
+    assert "trace format version 99 is newer than this istallion reads (5)" in capsys.readouterr().err
 
 
 def test_tick_without_trace_and_trace_with_another_format_are_refused(runs, capsys):

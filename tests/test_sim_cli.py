@@ -86,3 +86,16 @@ def test_max_time_must_be_a_positive_number_of_seconds(tmp_path, capsys):
     assert sim(tmp_path / "o", "--max-time", "1") == 1
     s = json.loads((tmp_path / "o" / "summary.json").read_text())
     assert s["reason"] == "time limit of 1 s reached"
+
+
+def test_a_stopped_runs_final_poses_are_in_its_trace(tmp_path):
+    # --max-time stops the run a cycle or two after its last tick line: the summary's poses were in no line
+    out = tmp_path / "o"
+    assert sim(out, "--max-time", "5.01") == 1
+    summary = json.loads((out / "summary.json").read_text())
+    end = json.loads((out / "trace.jsonl").read_text().splitlines()[-1])
+    assert end["type"] == "end"
+    assert end["pose_est"] == summary["pose_est"] and end["pose_true"] == summary["pose_true"]
+    last_tick = next(json.loads(line) for line in reversed((out / "trace.jsonl").read_text().splitlines())
+                     if '"type":"tick"' in line.replace(" ", ""))
+    assert end["t"] > last_tick["t"]

@@ -42,7 +42,7 @@ def test_the_limit_preempts_the_mission_and_runs_on_timeout(tmp_path):
     end = lines[-1]
     assert end["type"] == "end" and end["success"] is False and end["time_limit"]["hit"] is True
     assert end["objectives"][0]["name"] == "time" and end["objectives"][0]["met"] is False
-    assert lines[0]["version"] == 4
+    assert lines[0]["version"] == 5
 
 
 def test_without_on_timeout_the_limit_fails_the_run(tmp_path):

@@ -8,7 +8,7 @@ def feedback_by_tick(lines):
 
 def test_the_trace_is_version_4(tmp_path):
     _, lines, _ = run(tmp_path, "root: success\n")
-    assert lines[0]["type"] == "start" and lines[0]["version"] == 4
+    assert lines[0]["type"] == "start" and lines[0]["version"] == 5
 
 
 def test_a_message_is_written_when_it_changes_and_only_then(tmp_path):
