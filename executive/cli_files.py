@@ -22,7 +22,7 @@ from .instructions import ITEMS_KEY, TOP_KEYS as INSTRUCTION_KEYS, Instructions,
 from .mission import TOP_KEYS as MISSION_KEYS, Mission, load_mission
 from .ports import PortError, Ref
 from .roles import SimulatedDriver
-from .substitute import apply_rules, load_rules, mission_node_names
+from .substitute import apply_rules, load_rules
 from .yamlsrc import Where, load_file, read_text, where_key
 
 DEFAULT_ROBOT = os.path.join("missions", "robots", "sim.yaml")
@@ -256,7 +256,7 @@ def load_run_files(mission: str, robot: str, registry, *, instructions: str | No
             errors.extend(exc.errors)
     if loaded.get("faults") and loaded.get("mission") is not None:
         try:
-            check_nodes(loaded["faults"], mission_node_names(loaded["mission"]), faults,
+            check_nodes(loaded["faults"], loaded["mission"].node_names(), faults,
                         has_link=loaded.get("config") is None or "link" in loaded["config"].modules)
         except SourceErrors as exc:
             errors.extend(exc.errors)
@@ -587,8 +587,8 @@ def _show_at_tick(mission, args) -> int:
     state = fold_trace(args.trace, args.tick)
     root = mission.build()
     check_trace_matches(state, root, args.mission, substituted=bool(args.substitute))
-    colour = sys.stdout.isatty() and not os.environ.get("NO_COLOR") and os.environ.get("TERM") != "dumb"
-    colour = colour and args.output is None
+    colour = (args.output is None and sys.stdout.isatty() and not os.environ.get("NO_COLOR")
+              and os.environ.get("TERM") != "dumb")
     return _show_text("\n".join([trace_header(state), *status_lines(root, state, colour)]), args.output)
 
 

@@ -269,11 +269,6 @@ def _all_specs(mission) -> list:
     return _specs(mission.root) + (_specs(mission.on_timeout) if mission.on_timeout is not None else [])
 
 
-def mission_node_names(mission) -> list[str]:
-    """The names of a mission's nodes as its built tree has them (a fault starts at one)."""
-    return mission.node_names()
-
-
 def _node_type(raw) -> str:
     return next(iter(raw)) if isinstance(raw, dict) and len(raw) == 1 else str(plain(raw))
 
