@@ -313,38 +313,25 @@ def _against_world(instructions, given: dict, hints: dict, world_label: str) -> 
     localize and plan on a field that is not there (the instructions' value would win)."""
     out = []
     for key in WORLD_FACTS:
-        if key not in given or hints.get(key) is None or not _could_be(key, given[key]):
-            continue   # a value no field could have is reported as that, where the mission reads it
-        if not _same(given[key], hints[key]):
+        value = _as_a_field_has_it(key, given[key]) if key in given else None
+        world = _as_a_field_has_it(key, hints.get(key))
+        # a value no field could have is reported as that, where the mission reads it
+        if value is not None and world is not None and value != world:
             out.append(instructions.wheres[key].error(
-                f"'{key}' = {_number_text(given[key])} is not the simulated world's {_number_text(hints[key])} "
+                f"'{key}' = {_show(value)} is not the simulated world's {_show(world)} "
                 f"(from {world_label}): these instructions are for another field"))
     return out
 
 
-def _number_text(value) -> str:
-    """12 and 12.0 alike: [12, 12]."""
-    if isinstance(value, (list, tuple)):
-        return "[" + ", ".join(_number_text(v) for v in value) + "]"
-    return f"{value:g}" if isinstance(value, (int, float)) and not isinstance(value, bool) else _show(value)
-
-
-def _could_be(key: str, value) -> bool:
-    """Whether a field could have this field size or start corner."""
+def _as_a_field_has_it(key: str, value):
+    """A field size as whole tiles ([12, 12] for [12.0, 12]) or a start corner 0..3; None when no
+    field could have the value."""
     if key == FIELD_SIZE_KEY:
         try:
-            parse_field_size(value)
+            return list(parse_field_size(value))
         except ValueError:
-            return False
-        return True
-    return value in (0, 1, 2, 3) and not isinstance(value, bool)
-
-
-def _same(a, b) -> bool:
-    """Equal as numbers (a list element by element): [12, 12] is (12.0, 12.0)."""
-    if isinstance(a, (list, tuple)) and isinstance(b, (list, tuple)):
-        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b))
-    return a == b
+            return None
+    return value if value in (0, 1, 2, 3) and not isinstance(value, bool) else None
 
 
 def _missing_modules(mission, config) -> list[SourceError]:
