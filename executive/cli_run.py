@@ -97,8 +97,8 @@ def _world_driver(args, registry, config, robot_path: str, need_sim: bool) -> li
     driver = config.modules["driver"]
     fake_sysfs = getattr(args, "fake_sysfs", False)
     if need_sim and not issubclass(driver.cls, SimulatedDriver) and not fake_sysfs:
-        hint = ("add --fake-sysfs for an EV3 config, or use 'istallion run'" if hasattr(args, "fake_sysfs")
-                else f"a sweep runs on the simulator only: e.g. --robot {DEFAULT_ROBOT}")
+        hint = (f"a sweep runs on the simulator only: e.g. --robot {DEFAULT_ROBOT}" if args.command == "sweep"
+                else "add --fake-sysfs for an EV3 config, or use 'istallion run'")
         raise SourceErrors([Where(robot_path).error(
             f"'istallion {args.command}' needs a simulated driver; this config uses '{driver.use}' ({hint})")])
     if not fake_sysfs:
