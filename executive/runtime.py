@@ -416,9 +416,8 @@ class Runner:
         limit = time_limit_of(root)
         judged = {"success": self.status == Status.SUCCESS and not unmet(self.judged),
                   "objectives": self.judged, "time_limit": limit.record() if limit else None,
-                  # the summary's final poses: a stopped run's come a cycle or two after its last tick line
-                  "pose_est": self.est.as_dict() if self.est else None,
-                  "pose_true": self.truth.as_dict() if self.truth else None}
+                  # a stopped run's final poses come a cycle or two after its last tick line
+                  **self._final_poses()}
         step("the trace's end line",
              lambda: self.recorder.end(now, self.status.name, self.reason, self.ticks, self.stats, self.errors,
                                        self.coverage.report(), **judged))
@@ -433,9 +432,7 @@ class Runner:
         board = {**{k.lstrip("/"): v for k, v in Blackboard.storage.items()}, **self.given.values()}
         corner = hints.get("start_corner", board.get("start_corner"))
         size = hints.get(FIELD_SIZE_KEY, board.get(FIELD_SIZE_KEY))
-        facts = Facts(truth=robot.simulator is not None, end_s=now, stats=self.stats,
-                      pose_true=self.truth.as_dict() if self.truth else None,
-                      pose_est=self.est.as_dict() if self.est else None,
+        facts = Facts(truth=robot.simulator is not None, end_s=now, stats=self.stats, **self._final_poses(),
                       home=home_point(corner, size, layout.get("tile_cm") or TILE_CM), blackboard=board,
                       limit=limit.record() if limit else None,
                       tree_ended=self.root.status in (Status.SUCCESS, Status.FAILURE))  # not stopped
@@ -443,6 +440,11 @@ class Runner:
         judged = judge(self.objectives, facts)
         _, self.reason = verdict(self.status == Status.SUCCESS, self.reason, judged)
         return judged
+
+    def _final_poses(self) -> dict:
+        """The run's last poses, as the objectives, the trace's end line and the summary have them."""
+        return {"pose_est": self.est.as_dict() if self.est else None,
+                "pose_true": self.truth.as_dict() if self.truth else None}
 
     def _close(self) -> None:
         self._cleanup("the tree's shutdown()", self.tree.shutdown)
@@ -508,11 +510,9 @@ class Runner:
     def _result(self) -> RunResult:
         history = self.recorder.history
         history["stats"] = self.stats
-        est, truth = self.est, self.truth
         return RunResult(status=self.status.name, reason=self.reason, sim_time_s=round(self.end_time, 6),
                          wall_time_s=time.perf_counter() - self.wall0, ticks=self.ticks, cycles=self.cycle,
-                         pose_est=est.as_dict() if est else None,
-                         pose_true=truth.as_dict() if truth else None, stats=self.stats,
+                         **self._final_poses(), stats=self.stats,
                          localization=self.robot.localization, history=history, errors=self.errors,
                          overruns=self.clock.overruns,
                          started=self.started, start_known=self.start_known, interrupted=self.interrupted,
