@@ -126,7 +126,8 @@ class TraceState:
 
 
 def _records(path: str):
-    """(line number, record) of the trace's JSON lines; a line that is not JSON is skipped, said on stderr."""
+    """(line number, record) of the trace's JSON lines: the first whatever it is (_start_line checks
+    it), then the mappings; a line that is not JSON is skipped, said on stderr."""
     if os.path.isdir(path):
         raise IStallionError(f"{path}: a folder; give its trace, e.g. {os.path.join(path, 'trace.jsonl')}")
     try:
@@ -147,11 +148,9 @@ def _records(path: str):
                     raise IStallionError(f"{path}:{number}: not an iStallion trace: not JSON ({exc})") from None
                 print(f"istallion: warning: {path}:{number}: not JSON ({exc}); line skipped", file=sys.stderr)
                 continue
-            if first and not isinstance(rec, dict):
-                raise IStallionError(f"{path}:{number}: not an iStallion trace: the first line is not a start line")
-            first = False
-            if isinstance(rec, dict):
+            if first or isinstance(rec, dict):
                 yield number, rec
+            first = False
 
 
 def _tick_line(path: str, number: int, rec: dict) -> bool:
@@ -163,8 +162,8 @@ def _tick_line(path: str, number: int, rec: dict) -> bool:
     return ok
 
 
-def _start_line(path: str, number: int, rec: dict) -> dict:
-    if rec.get("type") != "start" or not isinstance(rec.get("nodes"), list):
+def _start_line(path: str, number: int, rec) -> dict:
+    if not isinstance(rec, dict) or rec.get("type") != "start" or not isinstance(rec.get("nodes"), list):
         raise IStallionError(f"{path}:{number}: not an iStallion trace: the first line is not a start line")
     version = rec.get("version", 1)
     if not isinstance(version, int) or version > TRACE_VERSION:
