@@ -150,9 +150,9 @@ def replay(world, applied) -> None:
 
 
 def physics_floor(runner, applied, calls: int = 20000) -> float:
-    """us per control cycle that Chipmunk's own step (the raw cpSpaceStep the World calls) takes for
-    as many sub-steps as the replay of `applied` stepped: bare steps of a fresh World of the same
-    field, its robot creeping in free space (the least of 3), times that count per cycle."""
+    """Seconds that Chipmunk's own step (the raw cpSpaceStep the World calls) takes for as many
+    sub-steps as the replay of `applied` stepped: bare steps of a fresh World of the same field,
+    its robot creeping in free space (the least of 3), times that count."""
     world = fresh_world(runner)
     *_, step = world._drive_calls
     stepped = [0]
@@ -173,7 +173,7 @@ def physics_floor(runner, applied, calls: int = 20000) -> float:
         for _ in range(calls):
             bare_step(h)
         best = min(best, time.perf_counter() - t0)
-    return best / calls * stepped[0] / len(applied) * 1e6
+    return best / calls * stepped[0]
 
 
 def timed_run(make, seed: int):
@@ -311,7 +311,7 @@ def measure(make, seeds, repeat: int) -> dict:
         truth = rec_runner.robot.driver.true_pose()
         assert pose == truth, f"the physics-only replay ended at {pose}, the full run at {truth}"
         full_s, phys_s = full_s + min(fulls), phys_s + min(physics)
-        chipmunk_s += physics_floor(rec_runner, applied) * len(applied) / 1e6
+        chipmunk_s += physics_floor(rec_runner, applied)
         sim_s, cycles, ticks = sim_s + result.sim_time_s, cycles + result.cycles, ticks + result.ticks
     return {"full_s": full_s, "physics_s": phys_s, "sim_s": sim_s, "cycles": cycles, "ticks": ticks,
             "rtf": sim_s / full_s, "ratio": full_s / phys_s, "chipmunk_us": chipmunk_s / cycles * 1e6}
