@@ -1,7 +1,10 @@
 """The brick agent against clients that misbehave (issue 13): one that stops
 reading its replies, connections that try to take the brick from a client
 that is driving, a line longer than the protocol allows."""
+import pathlib
 import socket
+import subprocess
+import sys
 import time
 
 import pytest
@@ -174,25 +177,22 @@ def test_a_line_longer_than_the_limit_is_refused_and_the_client_dropped(agent):
     assert agent.raw_client().ask({"op": "ping"})["ok"]   # the next client is served
 
 
+def _usage_error(*args) -> str:
+    """The agent's command line, as a process (a refusal that regresses must not hang the test run),
+    refusing `args`: exit 2 and its one message, not a traceback."""
+    agent = pathlib.Path(__file__).resolve().parents[1] / "brick_agent.py"
+    done = subprocess.run([sys.executable, str(agent), *args], capture_output=True, text=True, timeout=30)
+    assert done.returncode == 2 and "Traceback" not in done.stderr, done.stderr
+    return done.stderr
+
+
 @pytest.mark.parametrize("port", ["70000", "-1"])
 def test_a_port_out_of_range_is_one_line_not_a_traceback(port, tmp_path):
-    import subprocess
-    import sys
-    from pathlib import Path
-    agent = Path(__file__).resolve().parents[1] / "brick_agent.py"
-    done = subprocess.run([sys.executable, str(agent), "--port", port, "--fake-sysfs", str(tmp_path)],
-                          capture_output=True, text=True, timeout=30)
-    assert done.returncode == 2, done.stderr
-    assert "Traceback" not in done.stderr and "--port must be 0 to 65535" in done.stderr, done.stderr
+    # bind() raised OverflowError: a traceback, exit 1
+    assert "--port must be 0 to 65535" in _usage_error("--port", port, "--fake-sysfs", str(tmp_path))
 
 
 def test_a_fake_sysfs_that_is_not_a_folder_is_one_line(tmp_path):
-    import subprocess
-    import sys
-    from pathlib import Path
-    agent = Path(__file__).resolve().parents[1] / "brick_agent.py"
-    missing = tmp_path / "nowhere"
-    done = subprocess.run([sys.executable, str(agent), "--port", "0", "--fake-sysfs", str(missing)],
-                          capture_output=True, text=True, timeout=30)
-    assert done.returncode == 2, done.stderr   # it used to start and serve no devices
-    assert "--fake-sysfs {}: no such folder".format(missing) in done.stderr and "Traceback" not in done.stderr
+    missing = tmp_path / "nowhere"   # it used to start and serve no devices
+    assert "--fake-sysfs {}: no such folder".format(missing) in _usage_error("--port", "0", "--fake-sysfs",
+                                                                             str(missing))
