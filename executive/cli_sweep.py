@@ -11,6 +11,7 @@ import time
 
 from .cli_run import DEFAULT_ROBOT, _load_run_inputs, check_out, default_robot
 from .errors import EXIT_FAILED, EXIT_OK, IStallionError
+from .ports import INT_LIMIT
 from .roles import SimulatedDriver
 
 MAX_TRIALS = 100_000   # about 17 hours of the competition on 2 jobs
@@ -113,9 +114,9 @@ def _check_numbers(args) -> None:
         raise IStallionError("-n must be at least 1")
     if args.n > MAX_TRIALS:  # every trial's spec is built up front: a typo of -n must not eat the memory
         raise IStallionError(f"-n must be at most {MAX_TRIALS:,}, got {args.n}")
-    if args.seed < 0 or args.seed + args.n - 1 >= 2 ** 63:  # the simulator's seeds: 0 to 2^63 - 1
+    if args.seed < 0 or args.seed + args.n - 1 >= INT_LIMIT:  # what the simulator's int seed setting takes
         raise IStallionError(f"--seed: the trials' seeds {args.seed}..{args.seed + args.n - 1} must be "
-                             f"0 to {2 ** 63 - 1}")
+                             f"0 to {INT_LIMIT - 1}")
     if args.jobs < 1:
         raise IStallionError("--jobs must be at least 1")
     if args.min_hits is not None and args.min_hits < 0:

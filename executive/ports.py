@@ -32,6 +32,7 @@ REQUIRED: Any = _Required()
 # "${key}" points at a blackboard key; resolved when the behaviour starts.
 REF_RE = re.compile(r"^\$\{([A-Za-z_][A-Za-z0-9_]*)\}$")
 
+INT_LIMIT = 2 ** 63   # an "int" value is below this in size (19 digits): what a seed or a count can be
 TYPES = ("float", "int", "bool", "str", "point", "points", "list", "dict", "any")
 
 
@@ -106,7 +107,7 @@ class Parameter:
                     value = int(value)
                 else:
                     raise PortError(f"'{self.name}' must be an integer, got {_show(value)}")
-            if abs(value) >= 2 ** 63:
+            if abs(value) >= INT_LIMIT:
                 raise PortError(f"'{self.name}' is too large an integer (at most 19 digits)")
             out = int(value)   # a plain int, not the YAML library's ScalarInt (cheaper to send to a sweep)
         elif t == "float":
