@@ -202,6 +202,7 @@ async def fly_part(drone: Drone, seen: dict, gate: Gate) -> None:
     seen["mode_started"] = await until(telemetry.flight_mode, lambda m: m == FlightMode.MISSION)
     await gate.at("first", mission.pause_mission)             # HOLD
     seen["mode_paused"] = await until(telemetry.flight_mode, lambda m: m == FlightMode.HOLD)
+    await asyncio.sleep(0.5)   # the wheels ramp down to a stop (their acceleration limit): then it holds
     held = [await telemetry.position()]
     await asyncio.sleep(0.5)
     held.append(await telemetry.position())
